@@ -1,0 +1,221 @@
+"""Pieces every builder uses: the initial frame on the orbit, bodies with gravity, the motor."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import exudyn as exu
+from exudyn.itemInterface import (
+    MarkerBodyPosition, MarkerBodyRigid, MarkerNodePosition, ObjectGround, LoadTorqueVector,
+    ObjectConnectorCartesianSpringDamper, VObjectConnectorCartesianSpringDamper,
+)
+from exudyn.utilities import RigidBodyInertia
+
+from .. import orbit as kepler
+from ..gravity import add_gravity_connector, gravity_points
+from ..parameters import Parameters, validate
+from ..scene import MotorRecord, NodeRecord, Scene
+
+
+@dataclass(frozen=True)
+class InitialFrame:
+    """Where the system starts: CoM state on the Kepler orbit and the tether frame.
+
+    ``rotation`` has columns (x, y, z): x along the tether (hub → payload 1), z the spin axis.
+    ``omega`` is the inertial angular velocity of the rigidly spinning system, rad/s.
+    """
+
+    r_com: np.ndarray
+    v_com: np.ndarray
+    rotation: np.ndarray
+    omega: np.ndarray
+    orbit_normal: np.ndarray
+
+    def position_of(self, local) -> np.ndarray:
+        return self.r_com + self.rotation @ np.asarray(local, float)
+
+    def velocity_of(self, local) -> np.ndarray:
+        return self.v_com + np.cross(self.omega, self.rotation @ np.asarray(local, float))
+
+
+def initial_frame(p: Parameters) -> InitialFrame:
+    """CoM on the orbit at the initial true anomaly; tether at ψ0, α0; spin ψ̇0 = ratio·n (SPEC §2)."""
+    o = p.orbit
+    r, v = kepler.state_from_elements(o.semi_major_axis_m, o.eccentricity, o.inclination_rad, o.raan_rad,
+                                      o.arg_perigee_rad, o.true_anomaly_rad, o.mu)
+    normal = kepler.perifocal_to_eci(o.inclination_rad, o.raan_rad, o.arg_perigee_rad)[:, 2]
+    radial = r / np.linalg.norm(r)
+    along = np.cross(normal, radial)
+    psi0, alpha0 = p.initial.psi_rad, p.initial.alpha_rad
+    x = math.cos(alpha0) * (math.cos(psi0) * radial + math.sin(psi0) * along) + math.sin(alpha0) * normal
+    z = normal - (normal @ x) * x
+    z /= np.linalg.norm(z)
+    y = np.cross(z, x)
+    theta_dot = np.linalg.norm(np.cross(r, v)) / (r @ r)
+    omega = (theta_dot + p.initial.spin_rate_ratio * o.mean_motion) * normal
+    return InitialFrame(r, v, np.column_stack([x, y, z]), omega, normal)
+
+
+def new_scene(model: str, description: str, p: Parameters) -> Scene:
+    """An empty Exudyn system with the Earth's centre as ground (ECI origin)."""
+    validate(p)
+    SC = exu.SystemContainer()
+    mbs = SC.AddSystem()
+    earth = mbs.AddObject(ObjectGround(referencePosition=[0.0, 0.0, 0.0]))
+    earth_marker = mbs.AddMarker(MarkerBodyPosition(bodyNumber=earth, localPosition=[0.0, 0.0, 0.0]))
+    return Scene(model=model, description=description, params=p, SC=SC, mbs=mbs, earth_marker=earth_marker)
+
+
+def add_rigid_node(scene: Scene, name: str, frame: InitialFrame, local_position, local_rotation,
+                   mass_kg: float, inertia_local: np.ndarray, gravity_set) -> NodeRecord:
+    """A rigid body (Lie-group rotation-vector node, so explicit solvers accept it) with gravity points.
+
+    ``local_position``/``local_rotation`` place the body in the initial tether frame; ``gravity_set`` is
+    (positions (k, 3) about the CoM in the body frame, masses (k,)).
+    """
+    mbs = scene.mbs
+    rotation = frame.rotation @ np.asarray(local_rotation, float)
+    body = mbs.CreateRigidBody(
+        inertia=RigidBodyInertia(mass=mass_kg, inertiaTensor=inertia_local),
+        referencePosition=frame.position_of(local_position),
+        referenceRotationMatrix=rotation,
+        initialVelocity=frame.velocity_of(local_position),
+        initialAngularVelocity=frame.omega,
+        nodeType=exu.NodeType.RotationRotationVector,
+        create2D=False)
+    node = mbs.GetObject(body)["nodeNumber"]
+    positions, masses = gravity_set
+    for pos, m in zip(positions, masses):
+        if m <= 0.0:
+            continue
+        marker = mbs.AddMarker(MarkerBodyPosition(bodyNumber=body, localPosition=list(map(float, pos))))
+        add_gravity_connector(mbs, scene.earth_marker, marker, float(m), scene.params.orbit.mu)
+    record = NodeRecord(name, node, body, "rigid", mass_kg, np.asarray(inertia_local, float),
+                        np.asarray(positions, float), np.asarray(masses, float))
+    scene.nodes.append(record)
+    return record
+
+
+def add_point_node(scene: Scene, name: str, frame: InitialFrame, local_position, mass_kg: float) -> NodeRecord:
+    """A mass point under exact central gravity."""
+    mbs = scene.mbs
+    body = mbs.CreateMassPoint(referencePosition=frame.position_of(local_position),
+                               initialVelocity=frame.velocity_of(local_position), mass=mass_kg, create2D=False)
+    node = mbs.GetObject(body)["nodeNumber"]
+    marker = mbs.AddMarker(MarkerNodePosition(nodeNumber=node))
+    add_gravity_connector(mbs, scene.earth_marker, marker, mass_kg, scene.params.orbit.mu)
+    record = NodeRecord(name, node, body, "point", mass_kg, np.zeros((3, 3)), np.zeros((1, 3)), np.array([mass_kg]))
+    scene.nodes.append(record)
+    return record
+
+
+def combine_parts(parts):
+    """Mass, inertia about the common CoM and gravity points of rigidly joined parts.
+
+    ``parts`` is a list of (mass, local CoM position, inertia about own CoM in the common frame,
+    gravity points (positions about own CoM, masses)). Returns (mass, com, inertia, (positions, masses))
+    with positions about the common CoM.
+    """
+    mass = sum(m for m, *_ in parts)
+    com = sum(m * np.asarray(c, float) for m, c, *_ in parts) / mass
+    inertia = np.zeros((3, 3))
+    positions, masses = [], []
+    for m, c, J, (gp, gm) in parts:
+        d = np.asarray(c, float) - com
+        inertia += np.asarray(J, float) + m * ((d @ d) * np.eye(3) - np.outer(d, d))
+        positions.extend(np.asarray(gp, float) + d)
+        masses.extend(gm)
+    return mass, com, inertia, (np.array(positions), np.array(masses))
+
+
+def rigid_part(mass_kg, position, inertia):
+    """A part with its own exact-to-quadrupole gravity points."""
+    return (mass_kg, position, inertia, gravity_points(mass_kg, inertia))
+
+
+def point_part(mass_kg, position):
+    """A point-mass part: its own gravity point."""
+    return (mass_kg, position, np.zeros((3, 3)), (np.zeros((1, 3)), np.array([mass_kg])))
+
+
+def add_motor(scene: Scene, rotor: NodeRecord, frame: InitialFrame, torque_function=None) -> None:
+    """The motor torque about the rotor's spin axis (local z), reacted outside or by a stator body.
+
+    ``external``: a body-fixed torque on the rotor (the torque plane follows the rotor when it tilts).
+    ``stator``: a stator body on a penalty bearing (two axis points tied by Cartesian springs, so rotation
+    about the spin axis stays free without angle singularities) and the torque as an internal pair,
+    so the total angular momentum is conserved. Explicit solvers need penalty bearings, not joints.
+    """
+    p, mbs = scene.params, scene.mbs
+    tau = p.motor.torque_Nm
+    torque = torque_function if torque_function is not None else (lambda t, omega_rel: tau)
+    constant = None if torque_function is not None else tau
+    rotor_marker = mbs.AddMarker(MarkerBodyRigid(bodyNumber=rotor.body, localPosition=[0.0, 0.0, 0.0]))
+    if p.motor.reaction == "external":
+        if constant is not None:
+            mbs.AddLoad(LoadTorqueVector(markerNumber=rotor_marker, loadVector=[0.0, 0.0, constant], bodyFixed=True))
+        else:
+            node = rotor.node
+
+            def motor_torque(mbs_, t, load):
+                omega_z = mbs_.GetNodeOutput(node, exu.OutputVariableType.AngularVelocityLocal)[2]
+                return [0.0, 0.0, float(torque(t, omega_z))]
+            mbs.AddLoad(LoadTorqueVector(markerNumber=rotor_marker, loadVector=[0.0, 0.0, 0.0], bodyFixed=True,
+                                         loadVectorUserFunction=motor_torque))
+        scene.motor = MotorRecord("external", rotor.name, None, torque, constant)
+        return
+    stator = _add_stator(scene, rotor, frame)
+    _add_penalty_bearing(scene, rotor, stator)
+    # The torque acts as an internal pair between stator and rotor, so H is conserved. The torsional
+    # spring-damper applies −(torque) to its second body (measured sign convention), hence −τ.
+    tsd = mbs.CreateTorsionalSpringDamper(itemNumbers=[stator.body, rotor.body], position=frame.r_com,
+                                          axis=frame.rotation[:, 2], stiffness=0.0, damping=0.0,
+                                          torque=-(constant if constant is not None else 0.0), show=False)
+    if constant is None:
+        def pair_torque(mbs_, t, item, rotation, angular_velocity, stiffness, damping, offset):
+            return -float(torque(t, angular_velocity))
+        mbs.SetObjectParameter(tsd, "springTorqueUserFunction", pair_torque)
+    scene.motor = MotorRecord("stator", rotor.name, stator.name, torque, constant)
+
+
+def _add_stator(scene: Scene, rotor: NodeRecord, frame: InitialFrame) -> NodeRecord:
+    """Stator: half the motor facility's mass plus an outrigger whose spin inertia is a multiple of the rotor's."""
+    p = scene.params
+    spin_inertia = float(rotor.inertia_local[2, 2])
+    J_spin = p.motor.stator_inertia_ratio * spin_inertia
+    inertia = np.diag([0.5 * J_spin, 0.5 * J_spin, J_spin])   # a flat ring: J_x = J_y = J_z/2
+    mass = 0.5 * p.motor.mass_kg
+    record = add_rigid_node(scene, "stator", _non_spinning(frame), np.zeros(3), np.eye(3), mass, inertia,
+                            gravity_points(mass, inertia))
+    return record
+
+
+def _non_spinning(frame: InitialFrame) -> InitialFrame:
+    """The stator starts at rest relative to the orbiting frame (it spins up opposite to the rotor)."""
+    theta_dot = np.linalg.norm(np.cross(frame.r_com, frame.v_com)) / (frame.r_com @ frame.r_com)
+    return InitialFrame(frame.r_com, frame.v_com, frame.rotation, theta_dot * frame.orbit_normal, frame.orbit_normal)
+
+
+def _add_penalty_bearing(scene: Scene, rotor: NodeRecord, stator: NodeRecord) -> None:
+    """Two Cartesian springs tie the rotor's and the stator's spin-axis points at ±a along local z.
+
+    With a = sqrt(J_red/m_red) (reduced transverse inertia over reduced mass) translation and tilt have
+    the same natural frequency, ``motor.bearing_frequency_Hz``; keep it well below the explicit
+    stability limit. Undamped, so the bearing stores but does not dissipate energy.
+    """
+    p, mbs = scene.params, scene.mbs
+    omega_b = 2.0 * math.pi * p.motor.bearing_frequency_Hz
+    m_red = rotor.mass_kg * stator.mass_kg / (rotor.mass_kg + stator.mass_kg)
+    J_r, J_s = rotor.inertia_local[0, 0], stator.inertia_local[0, 0]
+    J_red = J_r * J_s / (J_r + J_s)
+    arm_m = math.sqrt(J_red / m_red)
+    k = 0.5 * m_red * omega_b**2           # two springs in parallel
+    for z in (arm_m, -arm_m):
+        m0 = mbs.AddMarker(MarkerBodyPosition(bodyNumber=stator.body, localPosition=[0.0, 0.0, z]))
+        m1 = mbs.AddMarker(MarkerBodyPosition(bodyNumber=rotor.body, localPosition=[0.0, 0.0, z]))
+        mbs.AddObject(ObjectConnectorCartesianSpringDamper(
+            markerNumbers=[m0, m1], stiffness=[k, k, k], damping=[0.0, 0.0, 0.0],
+            visualization=VObjectConnectorCartesianSpringDamper(show=False)))
+    scene.bearing = dict(stiffness_N_m=k, arm_m=arm_m, markers_local_z=(arm_m, -arm_m))

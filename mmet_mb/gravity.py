@@ -1,0 +1,76 @@
+"""Central point-mass gravity −μ m r/|r|^3 on every mass, with Exudyn's native connector.
+
+Rigid bodies get the gravity-gradient torque by *gravity points*: body-fixed point masses that reproduce
+the body's mass, centre of mass and inertia tensor exactly, each pulled by its own
+``ObjectConnectorGravity``. The resulting force and torque are exact to quadrupole (second) order, which is
+all the gravity-gradient torque depends on; point masses that really are points (dumbbell payloads,
+tether mass points) are their own gravity point and are exact to all orders.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from exudyn.itemInterface import ObjectConnectorGravity, VObjectConnectorGravity
+
+
+def cylinder_inertia(mass_kg: float, radius_m: float, length_m: float, axis: int) -> np.ndarray:
+    """Inertia tensor (kg m^2) of a solid cylinder about its centre, symmetry axis along local ``axis``."""
+    axial = 0.5 * mass_kg * radius_m**2
+    transverse = mass_kg * (3.0 * radius_m**2 + length_m**2) / 12.0
+    diag = np.full(3, transverse)
+    diag[axis] = axial
+    return np.diag(diag)
+
+
+def point_mass_inertia(mass_kg: float, position) -> np.ndarray:
+    """Inertia (kg m^2) of a point mass at ``position`` about the origin: m(|p|^2 I − p pᵀ)."""
+    p = np.asarray(position, float)
+    return mass_kg * ((p @ p) * np.eye(3) - np.outer(p, p))
+
+
+def gravity_points(mass_kg: float, inertia: np.ndarray, min_arm_m: float = 0.0):
+    """Point masses at ±d_k e_k (principal axes) plus a centre mass with the same mass, CoM and inertia.
+
+    Returns (positions (n, 3) in the body frame about the CoM, masses (n,)). With principal moments
+    J_k, the second moments are S_k = (J_1 + J_2 + J_3)/2 − J_k; a pair of points of mass S_k/(2 d_k^2)
+    at ±d_k reproduces S_k. The arms d_k are chosen so the six outer points take at most half the mass,
+    which keeps the centre mass positive.
+    """
+    J = np.asarray(inertia, float)
+    moments, axes = np.linalg.eigh(0.5 * (J + J.T))
+    second = 0.5 * moments.sum() - moments
+    second = np.where(second > 1e-12 * max(moments.max(), 1e-300), second, 0.0)
+    positions, masses = [], []
+    if second.sum() > 0.0:
+        # Equal share of half the mass per axis that has a second moment.
+        n_axes = int(np.count_nonzero(second))
+        for k in range(3):
+            if second[k] == 0.0:
+                continue
+            pair_mass = 0.5 * mass_kg / n_axes
+            arm = max(np.sqrt(second[k] / pair_mass), min_arm_m)
+            pair_mass = second[k] / arm**2
+            for sign in (1.0, -1.0):
+                positions.append(sign * arm * axes[:, k])
+                masses.append(0.5 * pair_mass)
+    centre = mass_kg - sum(masses)
+    positions.append(np.zeros(3))
+    masses.append(centre)
+    return np.array(positions), np.array(masses)
+
+
+def add_gravity_connector(mbs, earth_marker: int, marker: int, mass_kg: float, mu: float) -> int:
+    """One native gravity connector between the Earth's centre and ``marker`` (force μ·m/r^2)."""
+    return mbs.AddObject(ObjectConnectorGravity(
+        markerNumbers=[earth_marker, marker], gravitationalConstant=mu, mass0=1.0, mass1=mass_kg,
+        visualization=VObjectConnectorGravity(show=False)))
+
+
+def gravity_potential(mu: float, masses, positions) -> np.ndarray:
+    """−μ Σ m_k/|r_k| for positions (..., n, 3), J."""
+    r = np.linalg.norm(np.asarray(positions), axis=-1)
+    return -mu * np.sum(np.asarray(masses) / r, axis=-1)
+
+
+__all__ = ["cylinder_inertia", "point_mass_inertia", "gravity_points", "add_gravity_connector",
+           "gravity_potential"]

@@ -1,0 +1,160 @@
+"""Observables of SPEC §4, computed (vectorised over samples) from recorded system coordinates.
+
+Every consumer reads these through :class:`mmet_mb.results.Results`; nothing else re-derives them.
+The raw inputs are the ODE2 coordinates q and velocities q̇ at each sample: a node's position is its
+reference position plus q, a rigid node's rotation is exp(skew(reference rotation vector + q_rot)) and its
+velocity coordinates are the body-frame angular velocity (Exudyn's Lie-group rotation-vector node).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from .orbit import perifocal_to_eci
+from .scene import Scene
+
+
+def rotation_matrices(rotation_vectors: np.ndarray) -> np.ndarray:
+    """exp(skew(v)) for (n, 3) rotation vectors → (n, 3, 3)."""
+    return Rotation.from_rotvec(rotation_vectors).as_matrix()
+
+
+class States:
+    """Node kinematics at n samples: positions, velocities, rotations, angular velocities."""
+
+    def __init__(self, scene: Scene, t: np.ndarray, q: np.ndarray, q_t: np.ndarray):
+        self.scene, self.t = scene, t
+        self.position, self.velocity, self.rotation, self.omega_local = {}, {}, {}, {}
+        for node in scene.nodes:
+            idx = node.ode2_index
+            self.position[node.name] = node.reference[:3] + q[:, idx[:3]]
+            self.velocity[node.name] = q_t[:, idx[:3]]
+            if node.kind == "rigid":
+                self.rotation[node.name] = rotation_matrices(node.reference[3:6] + q[:, idx[3:6]])
+                self.omega_local[node.name] = q_t[:, idx[3:6]]
+            else:
+                self.rotation[node.name] = np.broadcast_to(np.eye(3), (len(t), 3, 3))
+                self.omega_local[node.name] = np.zeros((len(t), 3))
+
+    def omega_global(self, node_name: str) -> np.ndarray:
+        return np.einsum("nij,nj->ni", self.rotation[node_name], self.omega_local[node_name])
+
+    def point(self, node_name: str, local) -> np.ndarray:
+        """World position of a point fixed in a node's frame, (n, 3)."""
+        return self.position[node_name] + self.rotation[node_name] @ np.asarray(local, float)
+
+    def point_velocity(self, node_name: str, local) -> np.ndarray:
+        arm = self.rotation[node_name] @ np.asarray(local, float)
+        return self.velocity[node_name] + np.cross(self.omega_global(node_name), arm)
+
+    def body_position(self, body_name: str) -> np.ndarray:
+        b = self.scene.body(body_name)
+        return self.point(b.node_name, b.local_position)
+
+    def body_velocity(self, body_name: str) -> np.ndarray:
+        b = self.scene.body(body_name)
+        return self.point_velocity(b.node_name, b.local_position)
+
+    def body_rotation(self, body_name: str) -> np.ndarray:
+        b = self.scene.body(body_name)
+        return self.rotation[b.node_name] @ b.local_rotation
+
+
+def _angle_between(u, v, axis):
+    """Signed angle from u to v about axis (all (n, 3))."""
+    return np.arctan2(np.einsum("ni,ni->n", np.cross(u, v), axis), np.einsum("ni,ni->n", u, v))
+
+
+def _unit(v):
+    return v / np.linalg.norm(v, axis=-1, keepdims=True)
+
+
+def scalar_observables(states: States) -> dict[str, np.ndarray]:
+    """The time series of SPEC §4 that this scene has (angles wrapped; :func:`unwrap_angles` later)."""
+    scene, p = states.scene, states.scene.params
+    mu = p.orbit.mu
+    out: dict[str, np.ndarray] = {}
+    masses = np.array([n.mass_kg for n in scene.nodes])
+    r_com = sum(m * states.position[n.name] for m, n in zip(masses, scene.nodes)) / masses.sum()
+    v_com = sum(m * states.velocity[n.name] for m, n in zip(masses, scene.nodes)) / masses.sum()
+    out["r_com"], out["v_com"] = r_com, v_com
+    out["R"] = np.linalg.norm(r_com, axis=1)
+    perifocal = perifocal_to_eci(p.orbit.inclination_rad, p.orbit.raan_rad, p.orbit.arg_perigee_rad)
+    P, Q, normal = (np.broadcast_to(perifocal[:, k], r_com.shape) for k in range(3))
+    out["theta"] = np.arctan2(np.einsum("ni,ni->n", r_com, Q), np.einsum("ni,ni->n", r_com, P))
+    theta_dot = np.einsum("ni,ni->n", np.cross(r_com, v_com), normal) / out["R"] ** 2
+
+    if scene.payloads:
+        hub, payload = scene.hub, scene.payloads[0]
+        d = states.body_position(payload) - states.body_position(hub)
+        d_dot = states.body_velocity(payload) - states.body_velocity(hub)
+        d_plane = d - np.einsum("ni,ni->n", d, normal)[:, None] * normal
+        d_plane_dot = d_dot - np.einsum("ni,ni->n", d_dot, normal)[:, None] * normal
+        psi_inertial = np.arctan2(np.einsum("ni,ni->n", d_plane, Q), np.einsum("ni,ni->n", d_plane, P))
+        psi_inertial_dot = (np.einsum("ni,ni->n", np.cross(d_plane, d_plane_dot), normal)
+                            / np.einsum("ni,ni->n", d_plane, d_plane))
+        out["psi_inertial"] = psi_inertial
+        out["psi_dot"] = psi_inertial_dot - theta_dot
+        u = _unit(d)
+        out["alpha"] = np.arcsin(np.clip(np.einsum("ni,ni->n", u, normal), -1.0, 1.0))
+        body = scene.body(payload)
+        if body.shape == "cylinder":
+            z_ref = _unit(normal - np.einsum("ni,ni->n", normal, u)[:, None] * u)
+            z_payload = states.body_rotation(payload)[:, :, 2]
+            z_payload = z_payload - np.einsum("ni,ni->n", z_payload, u)[:, None] * u
+            out["gamma"] = _angle_between(z_ref, _unit(z_payload), u)
+
+    E_kin = np.zeros(len(states.t))
+    E_grav = np.zeros(len(states.t))
+    H = np.zeros((len(states.t), 3))
+    for n in scene.nodes:
+        v, w = states.velocity[n.name], states.omega_local[n.name]
+        E_kin += 0.5 * n.mass_kg * np.einsum("ni,ni->n", v, v) + 0.5 * np.einsum("ni,ij,nj->n", w, n.inertia_local, w)
+        points = states.position[n.name][:, None, :] + np.einsum("nij,kj->nki", states.rotation[n.name],
+                                                                 n.gravity_points_local)
+        E_grav -= mu * np.sum(n.gravity_masses_kg / np.linalg.norm(points, axis=2), axis=1)
+        spin = np.einsum("nij,jk,nk->ni", states.rotation[n.name], n.inertia_local, w)
+        H += n.mass_kg * np.cross(states.position[n.name], v) + spin
+    out["E_kin"], out["E_grav"], out["H"] = E_kin, E_grav, H
+    if scene.elastic_energy_terms:
+        out["E_elastic"] = sum(term(states) for term in scene.elastic_energy_terms)
+    if scene.motor is not None:
+        out["P_motor"] = motor_power(states)
+    for extra in scene.extra_observables:
+        out.update(extra(states))
+    return out
+
+
+def motor_power(states: States) -> np.ndarray:
+    """Power of the motor torque, W: τ·ω about the spin axis (relative to the stator in stator mode)."""
+    motor = states.scene.motor
+    if motor.reaction == "external":
+        omega_rel = states.omega_local[motor.rotor][:, 2]
+    else:
+        axis = states.rotation[motor.stator][:, :, 2]
+        omega_rel = np.einsum("ni,ni->n", states.omega_global(motor.rotor) - states.omega_global(motor.stator), axis)
+    if motor.constant_torque_Nm is not None:
+        torque = np.full_like(omega_rel, motor.constant_torque_Nm)
+    else:
+        torque = np.array([motor.torque(t, w) for t, w in zip(states.t, omega_rel)])
+    return torque * omega_rel
+
+
+def pose_arrays(states: States) -> dict[str, np.ndarray]:
+    """Body positions and quaternions (w, x, y, z), tether polyline points, for the viewer."""
+    scene = states.scene
+    n = len(states.t)
+    positions = np.stack([states.body_position(b.name) for b in scene.bodies], axis=1)
+    rotations = np.stack([states.body_rotation(b.name) for b in scene.bodies], axis=1)
+    quaternions = Rotation.from_matrix(rotations.reshape(-1, 3, 3)).as_quat(scalar_first=True).reshape(n, -1, 4)
+    # One sign convention (w >= 0) so interpolating consumers do not see spurious flips.
+    quaternions *= np.where(quaternions[..., :1] < 0.0, -1.0, 1.0)
+    out = {"body_position": positions, "body_quaternion": quaternions}
+    if scene.tether_points:
+        out["tether_position"] = np.stack([states.point(tp.node_name, tp.local_position)
+                                           for tp in scene.tether_points], axis=1)
+    return out
+
+
+ANGLES = ("theta", "psi_inertial", "gamma")

@@ -1,0 +1,340 @@
+"""Parameters of an MMET scene: one place for every default, with units, TOML I/O and validation.
+
+Values from the thesis (Chen 2010, ch. 1) are marked *thesis*; all others are *project defaults*
+(SPEC.md §2), chosen for physical plausibility because the thesis' Appendix C is not available.
+Every field's unit is in its metadata (``unit``) and in the field comment. Validation happens once,
+at the edge (:func:`validate`); the core trusts a validated :class:`Parameters`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import tomli_w
+
+from .errors import ParameterError
+
+INF = math.inf
+
+
+def _p(default, unit: str, low=None, high=None, *, low_open=False, high_open=False, choices=None, doc=""):
+    """A dataclass field carrying its unit and allowed range for :func:`validate`."""
+    meta = dict(unit=unit, low=low, high=high, low_open=low_open, high_open=high_open, choices=choices, doc=doc)
+    if isinstance(default, list):
+        return field(default_factory=lambda: list(default), metadata=meta)
+    return field(default=default, metadata=meta)
+
+
+@dataclass
+class OrbitParams:
+    """Central body and the Kepler orbit of the system's centre of mass at t = 0."""
+
+    gravitational_constant: float = _p(6.6742e-11, "m^3/(kg s^2)", 0, None, low_open=True, doc="thesis")
+    earth_mass_kg: float = _p(5.975e24, "kg", 0, None, low_open=True, doc="gives mu = 3.98783e14")
+    earth_radius_m: float = _p(6.371e6, "m", 0, None, low_open=True)
+    perigee_radius_m: float = _p(6.89e6, "m", 0, None, low_open=True, doc="thesis")
+    eccentricity: float = _p(0.2, "1", 0, 1, high_open=True, doc="thesis")
+    inclination_rad: float = _p(0.0, "rad", 0, math.pi)
+    raan_rad: float = _p(0.0, "rad", -2 * math.pi, 2 * math.pi)
+    arg_perigee_rad: float = _p(0.0, "rad", -2 * math.pi, 2 * math.pi)
+    true_anomaly_rad: float = _p(0.0, "rad", -2 * math.pi, 2 * math.pi, doc="initial; 0 = perigee passage")
+
+    @property
+    def mu(self) -> float:
+        """Gravitational parameter G·M_E, m^3/s^2."""
+        return self.gravitational_constant * self.earth_mass_kg
+
+    @property
+    def semi_major_axis_m(self) -> float:
+        return self.perigee_radius_m / (1.0 - self.eccentricity)
+
+    @property
+    def apogee_radius_m(self) -> float:
+        return self.semi_major_axis_m * (1.0 + self.eccentricity)
+
+    @property
+    def period_s(self) -> float:
+        """Orbital period T = 2π sqrt(a^3/μ), s (thesis eq. 1.1.9)."""
+        return 2.0 * math.pi * math.sqrt(self.semi_major_axis_m**3 / self.mu)
+
+    @property
+    def mean_motion(self) -> float:
+        """n = 2π/T, rad/s."""
+        return 2.0 * math.pi / self.period_s
+
+
+@dataclass
+class PayloadParams:
+    """Each of the two payloads: a solid cylinder, axis along the tether."""
+
+    mass_kg: float = _p(1000.0, "kg", 0, None, low_open=True)
+    radius_m: float = _p(1.0, "m", 0, None, low_open=True)
+    length_m: float = _p(2.0, "m", 0, None, low_open=True)
+
+
+@dataclass
+class MotorParams:
+    """The motor facility: a solid cylinder, axis along the spin axis, and its torque."""
+
+    mass_kg: float = _p(5000.0, "kg", 0, None, low_open=True)
+    radius_m: float = _p(2.0, "m", 0, None, low_open=True, doc="tether sub-spans attach at ±radius")
+    length_m: float = _p(4.0, "m", 0, None, low_open=True)
+    torque_Nm: float = _p(1e5, "N m", -1e9, 1e9, doc="constant motor torque about the spin axis")
+    reaction: str = _p("external", "", choices=("external", "stator"),
+                       doc="external: reacted outside the model; stator: a counter-rotating stator body")
+    stator_inertia_ratio: float = _p(1.0, "1", 0, None, low_open=True,
+                                     doc="stator spin inertia / spin inertia of the rotating assembly")
+    bearing_frequency_Hz: float = _p(0.02, "Hz", 0, None, low_open=True,
+                                     doc="natural frequency of the penalty bearing (stator mode)")
+
+
+@dataclass
+class TetherParams:
+    """The two symmetric tether sub-spans (Spectra-2000-like hollow tube)."""
+
+    length_m: float = _p(50e3, "m", 0, None, low_open=True, doc="unstretched length L0 of one sub-span")
+    outer_radius_m: float = _p(5e-3, "m", 0, None, low_open=True)
+    inner_radius_m: float = _p(2.5e-3, "m", 0, None, doc="0 for a solid tether")
+    density_kg_m3: float = _p(970.0, "kg/m^3", 0, None)
+    youngs_modulus_Pa: float = _p(113e9, "Pa", 0, None, low_open=True)
+    shear_modulus_Pa: float = _p(43.5e9, "Pa", 0, None, low_open=True)
+    tensile_strength_Pa: float = _p(3.0e9, "Pa", 0, None, low_open=True)
+    damping_ratio: float = _p(0.02, "1", 0, 10, doc="ζ of every axial, torsional and pendular spring-damper")
+    root_stiffness_Nm_rad: float = _p(1e7, "N m/rad", 0, None, doc="pendular clamp where a sub-span leaves the rotor")
+    tension_only: bool = _p(False, "", doc="axial springs carry no compression (slack tether)")
+
+    @property
+    def area_m2(self) -> float:
+        return math.pi * (self.outer_radius_m**2 - self.inner_radius_m**2)
+
+    @property
+    def line_density_kg_m(self) -> float:
+        return self.density_kg_m3 * self.area_m2
+
+    @property
+    def subspan_mass_kg(self) -> float:
+        return self.line_density_kg_m * self.length_m
+
+    @property
+    def axial_stiffness_N_m(self) -> float:
+        """EA/L0 of one whole sub-span, N/m."""
+        return self.youngs_modulus_Pa * self.area_m2 / self.length_m
+
+    @property
+    def polar_moment_m4(self) -> float:
+        """J = π/2 (r_o^4 − r_i^4), m^4."""
+        return 0.5 * math.pi * (self.outer_radius_m**4 - self.inner_radius_m**4)
+
+    @property
+    def area_moment_m4(self) -> float:
+        """I = π/4 (r_o^4 − r_i^4), m^4."""
+        return 0.25 * math.pi * (self.outer_radius_m**4 - self.inner_radius_m**4)
+
+
+@dataclass
+class DiscretisationParams:
+    """Mass points per sub-span (thesis ch. 3.6, 5–7)."""
+
+    points_per_subspan: int = _p(5, "1", 1, 1000)
+    positions: list = _p([], "1", doc="optional fractional positions in (0, 1) along the sub-span; overrides equal spacing")
+    inertia_factor: float = _p(1e-6, "1", 0, 1,
+                               doc="thesis 'mass point inertia factor': transverse inertia = factor · m ℓ^2/12")
+
+
+@dataclass
+class InitialParams:
+    """Initial attitude and spin of the tether relative to the local vertical."""
+
+    psi_rad: float = _p(0.0, "rad", -2 * math.pi, 2 * math.pi, doc="in-plane angle from the local vertical")
+    alpha_rad: float = _p(0.0, "rad", -math.pi / 2, math.pi / 2, doc="out-of-plane angle")
+    spin_rate_ratio: float = _p(5.0, "1", -1e4, 1e4, doc="ψ̇0 / n (relative to the local vertical)")
+
+
+@dataclass
+class SolverParams:
+    """Time integration and output sampling."""
+
+    method: str = _p("auto", "", choices=("auto", "RK44"), doc="auto picks per model (see simulation.py)")
+    max_step_s: float = _p(0.0, "s", 0, None, doc="0 = the model's default; the step divides the sample interval")
+    samples_per_orbit: int = _p(400, "1", 4, 100000)
+    pose_samples_per_orbit: int = _p(100, "1", 1, 100000, doc="coarser grid for body poses; divides samples_per_orbit")
+    chunks_per_orbit: int = _p(20, "1", 1, 100000, doc="integration chunks: progress, divergence checks, checkpoints")
+
+
+@dataclass
+class Parameters:
+    """All parameters of a scene. Build with defaults, then change what you need."""
+
+    orbit: OrbitParams = field(default_factory=OrbitParams)
+    payload: PayloadParams = field(default_factory=PayloadParams)
+    motor: MotorParams = field(default_factory=MotorParams)
+    tether: TetherParams = field(default_factory=TetherParams)
+    discretisation: DiscretisationParams = field(default_factory=DiscretisationParams)
+    initial: InitialParams = field(default_factory=InitialParams)
+    solver: SolverParams = field(default_factory=SolverParams)
+
+    # -- I/O --------------------------------------------------------------------------------------
+    def to_dict(self) -> dict[str, dict[str, Any]]:
+        return dataclasses.asdict(self)
+
+    def to_toml(self) -> str:
+        return tomli_w.dumps(self.to_dict())
+
+    def save_toml(self, path: str | Path) -> None:
+        Path(path).write_text(self.to_toml())
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> "Parameters":
+        """Build from nested dicts (missing entries keep their defaults); validates."""
+        params = cls()
+        for section_name, values in data.items():
+            if section_name not in _SECTIONS:
+                raise ParameterError(f"unknown parameter section [{section_name}]; allowed: {', '.join(_SECTIONS)}")
+            if not isinstance(values, dict):
+                raise ParameterError(f"[{section_name}] must be a table of parameters")
+            section = getattr(params, section_name)
+            for key, value in values.items():
+                set_parameter(params, f"{section_name}.{key}", value, validate_now=False)
+            del section
+        validate(params)
+        return params
+
+    @classmethod
+    def from_toml(cls, path: str | Path) -> "Parameters":
+        path = Path(path)
+        try:
+            text = path.read_text()
+        except OSError as err:
+            raise ParameterError(f"cannot read parameter file {path}: {err.strerror}") from None
+        try:
+            data = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as err:
+            raise ParameterError(f"parameter file {path} is not valid TOML: {err}") from None
+        return cls.from_dict(data)
+
+    @classmethod
+    def from_toml_string(cls, text: str) -> "Parameters":
+        return cls.from_dict(tomllib.loads(text))
+
+
+_SECTIONS = {f.name: f.type for f in dataclasses.fields(Parameters)}
+
+
+def _field_of(section, key: str, section_name: str):
+    for f in dataclasses.fields(section):
+        if f.name == key:
+            return f
+    allowed = ", ".join(f.name for f in dataclasses.fields(section))
+    raise ParameterError(f"unknown parameter {section_name}.{key}; allowed in [{section_name}]: {allowed}")
+
+
+def set_parameter(params: Parameters, dotted: str, value, *, validate_now: bool = True) -> None:
+    """Set ``section.key`` (e.g. ``"tether.length_m"``) with type coercion; validates unless told not to."""
+    section_name, _, key = dotted.partition(".")
+    if section_name not in _SECTIONS or not key:
+        raise ParameterError(f"unknown parameter {dotted!r}; write it as section.key, sections: {', '.join(_SECTIONS)}")
+    section = getattr(params, section_name)
+    f = _field_of(section, key, section_name)
+    setattr(section, key, _coerce(value, getattr(section, key), f"{section_name}.{key}"))
+    if validate_now:
+        validate(params)
+
+
+def _coerce(value, current, name: str):
+    """Coerce a TOML/CLI value to the type of the current default, with a one-line error."""
+    try:
+        if isinstance(current, bool):
+            if isinstance(value, str):
+                if value.lower() in ("true", "1", "yes", "on"):
+                    return True
+                if value.lower() in ("false", "0", "no", "off"):
+                    return False
+                raise ValueError
+            if not isinstance(value, (bool, int)):
+                raise ValueError
+            return bool(value)
+        if isinstance(current, int):
+            if isinstance(value, bool) or (isinstance(value, float) and not value.is_integer()):
+                raise ValueError
+            return int(value)
+        if isinstance(current, float):
+            if isinstance(value, bool):
+                raise ValueError
+            return float(value)
+        if isinstance(current, list):
+            if isinstance(value, str):
+                value = [v for v in value.split(",") if v.strip()]
+            return [float(v) for v in value]
+        if isinstance(current, str):
+            if not isinstance(value, str):
+                raise ValueError
+            return value
+    except (TypeError, ValueError):
+        kind = type(current).__name__ if not isinstance(current, list) else "list of numbers"
+        raise ParameterError(f"{name} = {value!r} is not a valid {kind}") from None
+    return value
+
+
+def _range_text(meta) -> str:
+    lo, hi = meta["low"], meta["high"]
+    left = "(" if meta["low_open"] or lo is None else "["
+    right = ")" if meta["high_open"] or hi is None else "]"
+    return f"{left}{'-inf' if lo is None else lo:g}, {'inf' if hi is None else hi:g}{right}"
+
+
+def validate(params: Parameters) -> Parameters:
+    """Check every field's range and the physical consistency; raise ParameterError (one line)."""
+    for section_name in _SECTIONS:
+        section = getattr(params, section_name)
+        for f in dataclasses.fields(section):
+            value, meta, name = getattr(section, f.name), f.metadata, f"{section_name}.{f.name}"
+            if meta.get("choices"):
+                if value not in meta["choices"]:
+                    raise ParameterError(f"{name} = {value!r} is not allowed; choose one of {', '.join(meta['choices'])}")
+                continue
+            values = value if isinstance(value, list) else [value]
+            for v in values:
+                if isinstance(v, bool) or not isinstance(v, (int, float)):
+                    continue
+                lo, hi = meta.get("low"), meta.get("high")
+                bad = not math.isfinite(v)
+                bad |= lo is not None and (v < lo or (meta["low_open"] and v == lo))
+                bad |= hi is not None and (v > hi or (meta["high_open"] and v == hi))
+                if bad:
+                    unit = f" {meta['unit']}" if meta["unit"] not in ("", "1") else ""
+                    raise ParameterError(f"{name} = {v!r}{unit} is outside the allowed range {_range_text(meta)}")
+    _validate_physics(params)
+    return params
+
+
+def _validate_physics(p: Parameters) -> None:
+    t, o = p.tether, p.orbit
+    if t.inner_radius_m >= t.outer_radius_m:
+        raise ParameterError(f"tether.inner_radius_m = {t.inner_radius_m!r} must be smaller than "
+                             f"tether.outer_radius_m = {t.outer_radius_m!r}")
+    positions = p.discretisation.positions
+    if positions:
+        if any(not 0.0 < x < 1.0 for x in positions) or sorted(positions) != positions or len(set(positions)) != len(positions):
+            raise ParameterError("discretisation.positions must be strictly increasing fractions in the open range (0, 1)")
+    reach_m = p.motor.radius_m + t.length_m + p.payload.length_m
+    floor_m = o.earth_radius_m + 100e3
+    if o.perigee_radius_m - reach_m < floor_m:
+        raise ParameterError(
+            f"orbit.perigee_radius_m = {o.perigee_radius_m:g} m puts a body below the Earth's surface + 100 km: "
+            f"allowed range is > {floor_m + reach_m:g} m for this tether reach of {reach_m:g} m")
+    spo, pspo = p.solver.samples_per_orbit, p.solver.pose_samples_per_orbit
+    if spo % pspo:
+        raise ParameterError(f"solver.pose_samples_per_orbit = {pspo} must divide solver.samples_per_orbit = {spo}")
+
+
+def subspan_positions(p: Parameters) -> list[float]:
+    """Fractional positions (0, 1) of the mass points along a sub-span: the user's list or equal spacing."""
+    if p.discretisation.positions:
+        return list(p.discretisation.positions)
+    n = p.discretisation.points_per_subspan
+    return [(i + 1) / (n + 1) for i in range(n)]

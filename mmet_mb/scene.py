@@ -1,0 +1,117 @@
+"""A built scene: the Exudyn system plus what the rest of mmet_mb needs to simulate and observe it.
+
+Builders fill a :class:`Scene`; users may add their own Exudyn items to ``scene.mbs`` before
+``simulate``. Node records say how to read each node's state from the system coordinate vectors;
+body records are the physical bodies a user sees (a rigid model has one node carrying three bodies).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from .parameters import Parameters
+
+
+@dataclass
+class NodeRecord:
+    """One Exudyn node (rigid body or mass point) with its mass properties and gravity points."""
+
+    name: str
+    node: int
+    body: int
+    kind: str                      # "rigid" (RotVecLG node) or "point"
+    mass_kg: float
+    inertia_local: np.ndarray      # (3, 3) about the CoM, body frame, kg m^2 (zeros for a point)
+    gravity_points_local: np.ndarray  # (k, 3) body frame, m
+    gravity_masses_kg: np.ndarray     # (k,)
+    reference: np.ndarray = field(default_factory=lambda: np.zeros(6))  # reference coordinates
+    ode2_index: np.ndarray = field(default_factory=lambda: np.zeros(0, int))  # filled at assembly
+
+
+@dataclass
+class BodyRecord:
+    """A physical body: a cylinder or a point, fixed in a node's frame."""
+
+    name: str
+    node_name: str
+    local_position: np.ndarray     # (3,) CoM in the node frame, m
+    local_rotation: np.ndarray     # (3, 3) body frame → node frame
+    mass_kg: float
+    shape: str = "point"           # "cylinder" | "point"
+    radius_m: float = 0.0
+    length_m: float = 0.0
+    axis_local: np.ndarray = field(default_factory=lambda: np.array([0.0, 0.0, 1.0]))
+
+
+@dataclass
+class TetherPoint:
+    """A point of the tether polyline, fixed in a node's frame."""
+
+    name: str
+    node_name: str
+    local_position: np.ndarray
+    subspan: int
+
+
+@dataclass
+class MotorRecord:
+    """How the motor torque acts. ``torque(t, omega_rel)`` returns N m; ``constant_torque_Nm`` when constant."""
+
+    reaction: str                  # "external" or "stator"
+    rotor: str                     # node name
+    stator: str | None
+    torque: Callable[[float, float], float]
+    constant_torque_Nm: float | None
+
+
+@dataclass
+class Scene:
+    model: str
+    description: str
+    params: Parameters
+    SC: object
+    mbs: object
+    earth_marker: int
+    nodes: list[NodeRecord] = field(default_factory=list)
+    bodies: list[BodyRecord] = field(default_factory=list)
+    tether_points: list[TetherPoint] = field(default_factory=list)
+    hub: str = "motor"             # body whose centre is the tether axis origin
+    payloads: tuple[str, str] = ("payload1", "payload2")
+    spin_node: str = ""            # node whose local z is the spin axis
+    motor: MotorRecord | None = None
+    default_max_step_s: float = 5.0
+    # Extra observables a builder provides: fn(states) -> dict of (n,) arrays (see observables.py).
+    extra_observables: list[Callable] = field(default_factory=list)
+    # Per-step hooks called from the pre-step function: fn(mbs, t) (controllers, length commands).
+    prestep_hooks: list[Callable] = field(default_factory=list)
+    # Elastic energies a builder adds: fn(states) -> (n,) J; summed into E_elastic.
+    elastic_energy_terms: list[Callable] = field(default_factory=list)
+    bearing: dict | None = None
+    assembled: bool = False
+
+    def node(self, name: str) -> NodeRecord:
+        for n in self.nodes:
+            if n.name == name:
+                return n
+        raise KeyError(name)
+
+    def body(self, name: str) -> BodyRecord:
+        for b in self.bodies:
+            if b.name == name:
+                return b
+        raise KeyError(name)
+
+    @property
+    def total_mass_kg(self) -> float:
+        return float(sum(n.mass_kg for n in self.nodes))
+
+    def assemble(self) -> None:
+        """``mbs.Assemble()`` and look up each node's coordinate indices (idempotent)."""
+        self.mbs.Assemble()
+        for n in self.nodes:
+            n.ode2_index = np.asarray(self.mbs.systemData.GetNodeLTGODE2(n.node), int)
+            n.reference = np.asarray(self.mbs.GetNode(n.node)["referenceCoordinates"], float)
+        self.assembled = True

@@ -1,0 +1,230 @@
+"""``simulate(scene, orbits)``: fixed-step integration in chunks, sampling, divergence checks, results.
+
+Solver: explicit Runge–Kutta RK44 at a fixed step (Exudyn ``DynamicSolverType.RK44``) for every model.
+It is 4th order on the orbit (4 orbits at h = 5 s: 3 mm) and, below its stability step (≈ 2.8/ω_max),
+conserves energy to round-off over the tether's elastic modes. The step is the largest that is
+≤ the model's (or the user's) maximum step and divides the output sample interval exactly, so samples
+fall on steps and no interpolation is needed.
+
+Integration runs in chunks (``solver.chunks_per_orbit``) of whole samples: between chunks the run
+checks for divergence, updates the progress bar, streams to ``on_chunk`` and can stop cleanly. Inside a
+chunk a pre-step function records the system coordinates at each sample and runs the scene's hooks.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import exudyn as exu
+from scipy.integrate import cumulative_simpson
+
+from .errors import ParameterError, SimulationDiverged
+from .observables import ANGLES, States, pose_arrays, scalar_observables
+from .orbit import time_of_orbits
+from .results import Results
+from .scene import Scene
+
+
+@dataclass(frozen=True)
+class TimeGrid:
+    """Sampling and stepping plan of a run (s)."""
+
+    end_time_s: float
+    sample_interval_s: float
+    steps_per_sample: int
+    n_full_samples: int          # samples at k·Δ, k = 0 … n_full_samples − 1
+    final_partial_s: float       # > 0: one more sample at end_time_s after a shorter interval
+    pose_every: int              # every pose_every-th sample carries poses
+    chunk_samples: int
+
+    @property
+    def step_s(self) -> float:
+        return self.sample_interval_s / self.steps_per_sample
+
+    @property
+    def sample_times(self) -> np.ndarray:
+        t = np.arange(self.n_full_samples) * self.sample_interval_s
+        return np.append(t, self.end_time_s) if self.final_partial_s > 0 else t
+
+
+def plan_time_grid(scene: Scene, orbits: float, max_step_s: float | None = None) -> TimeGrid:
+    p = scene.params
+    if not (isinstance(orbits, (int, float)) and math.isfinite(orbits) and 0 < orbits <= 1e5):
+        raise ParameterError(f"orbits = {orbits!r} is outside the allowed range (0, 1e5]")
+    T = p.orbit.period_s
+    end = time_of_orbits(orbits, T)
+    dt_sample = T / p.solver.samples_per_orbit
+    h_max = max_step_s or p.solver.max_step_s or scene.default_max_step_s
+    steps = max(1, math.ceil(dt_sample / h_max - 1e-9))
+    k_last = math.floor(end / dt_sample + 1e-9)
+    partial = end - k_last * dt_sample
+    if partial < 1e-9 * dt_sample:
+        partial = 0.0
+    pose_every = p.solver.samples_per_orbit // p.solver.pose_samples_per_orbit
+    chunk = max(1, round(p.solver.samples_per_orbit / p.solver.chunks_per_orbit))
+    return TimeGrid(end, dt_sample, steps, k_last + 1, partial, pose_every, chunk)
+
+
+def solver_settings(step_count: int, start: float, end: float) -> exu.SimulationSettings:
+    s = exu.SimulationSettings()
+    ti = s.timeIntegration
+    ti.solverType = exu.DynamicSolverType.RK44
+    ti.automaticStepSize = False
+    ti.explicit.computeEndOfStepAccelerations = False   # +25 % cost and not needed
+    ti.explicit.useLieGroupIntegration = True            # required by the rotation-vector nodes
+    ti.verboseMode = 0
+    ti.startTime, ti.endTime, ti.numberOfSteps = start, end, step_count
+    s.solution.file.write = False                        # the default writes every 0.01 s
+    s.solution.sensors.writePeriod = 1e30
+    return s
+
+
+class _Recorder:
+    """Pre-step function: records q, q̇ every ``steps_per_sample`` steps and runs the scene hooks."""
+
+    def __init__(self, scene: Scene, n_coordinates: int):
+        self.scene, self.hooks = scene, list(scene.prestep_hooks)
+        self.n = n_coordinates
+        self.q = self.q_t = None
+        self.step = 0
+        self.every = 1
+
+    def start_chunk(self, n_samples: int, every: int) -> None:
+        self.q = np.empty((n_samples + 1, self.n))
+        self.q_t = np.empty((n_samples + 1, self.n))
+        self.step, self.every = 0, every
+        self.store(0)
+
+    def store(self, row: int) -> None:
+        data = self.scene.mbs.systemData
+        self.q[row] = data.GetODE2Coordinates()
+        self.q_t[row] = data.GetODE2Coordinates_t()
+
+    def __call__(self, mbs, t) -> bool:
+        for hook in self.hooks:
+            hook(mbs, t)
+        if self.step and self.step % self.every == 0:
+            self.store(self.step // self.every)
+        self.step += 1
+        return True
+
+
+def _divergence(scene: Scene, t, q, q_t, obs) -> str | None:
+    """A one-line reason when the samples are not physical, else None."""
+    finite = np.isfinite(q).all(axis=1) & np.isfinite(q_t).all(axis=1)
+    if not finite.all():
+        return f"non-finite state at t = {t[np.argmin(finite)]:.6g} s"
+    below = obs["R"] < scene.params.orbit.earth_radius_m
+    if below.any():
+        return f"the centre of mass fell below the Earth's surface at t = {t[np.argmax(below)]:.6g} s"
+    return None
+
+
+def simulate(scene: Scene, orbits: float = 4.01, *, max_step_s: float | None = None, progress: bool | None = None,
+             on_chunk=None) -> Results:
+    """Integrate the scene for ``orbits`` orbital periods (Tn) and return its :class:`Results`.
+
+    ``progress``: a tqdm bar (default: when stderr is a terminal). ``on_chunk(chunk)``: called after each
+    chunk with the new samples (see docs/results_schema.md); returning False stops the run.
+    Raises :class:`SimulationDiverged` (carrying the partial results) if the states become unphysical.
+    A KeyboardInterrupt stops cleanly and returns the partial results (``attrs['interrupted'] = 1``).
+    """
+    if not scene.assembled:
+        scene.assemble()
+    grid = plan_time_grid(scene, orbits, max_step_s)
+    mbs = scene.mbs
+    recorder = _Recorder(scene, len(mbs.systemData.GetODE2Coordinates()))
+    mbs.SetPreStepUserFunction(recorder)
+    bar = _progress_bar(grid.end_time_s, progress)
+    times = grid.sample_times
+    scalar_chunks, pose_chunks, pose_times = [], [], []
+    status, reason = "complete", ""
+    k0 = 0
+    try:
+        while k0 < len(times) - 1:
+            k1 = min(k0 + grid.chunk_samples, len(times) - 1)
+            partial_interval = k1 == len(times) - 1 and grid.final_partial_s > 0
+            if partial_interval:
+                k1_full = k1 - 1
+                if k1_full > k0:   # finish the whole samples first, then the short interval
+                    k1 = k1_full
+                    partial_interval = False
+            n_steps = (max(1, math.ceil(grid.final_partial_s / grid.step_s - 1e-9)) if partial_interval
+                       else (k1 - k0) * grid.steps_per_sample)
+            recorder.start_chunk(k1 - k0, n_steps if partial_interval else grid.steps_per_sample)
+            ok = _solve_chunk(mbs, n_steps, times[k0], times[k1])
+            recorder.store(k1 - k0)
+            rows = slice(1, None) if k0 else slice(0, None)
+            t = times[k0:k1 + 1][rows]
+            q, q_t = recorder.q[rows], recorder.q_t[rows]
+            states = States(scene, t, q, q_t)
+            obs = scalar_observables(states)
+            why = _divergence(scene, t, q, q_t, obs) or (None if ok else "the Exudyn solver failed")
+            if why:
+                status, reason = "diverged", why
+                break
+            index = np.arange(k0, k1 + 1)[rows]
+            pose_rows = (index % grid.pose_every == 0) | (index == len(times) - 1)
+            poses = pose_arrays(States(scene, t[pose_rows], q[pose_rows], q_t[pose_rows]))
+            scalar_chunks.append(obs)
+            pose_chunks.append(poses)
+            pose_times.append(t[pose_rows])
+            k0 = k1
+            if bar is not None:
+                bar.update(t[-1] - bar.n)
+            if on_chunk is not None and on_chunk({"t": t, **obs, "t_pose": t[pose_rows], **poses}) is False:
+                status, reason = "stopped", f"stopped by on_chunk at t = {t[-1]:.6g} s"
+                break
+    except KeyboardInterrupt:
+        status, reason = "interrupted", "interrupted by the user"
+    except (RuntimeError, ValueError) as err:   # Exudyn raises these when the state blows up
+        status, reason = "diverged", f"the Exudyn solver failed: {str(err).splitlines()[0][:200]}"
+    finally:
+        if bar is not None:
+            bar.close()
+        mbs.SetPreStepUserFunction(0)
+    results = _assemble_results(scene, grid, scalar_chunks, pose_chunks, pose_times, status, reason)
+    if status == "diverged":
+        raise SimulationDiverged(f"simulation of {scene.model} diverged: {reason}", partial=results)
+    return results
+
+
+def _solve_chunk(mbs, n_steps: int, start: float, end: float) -> bool:
+    settings = solver_settings(n_steps, start, end)
+    return bool(mbs.SolveDynamic(settings, updateInitialValues=True))
+
+
+def _progress_bar(total_s: float, progress: bool | None):
+    import sys
+    if progress is None:
+        progress = sys.stderr.isatty()
+    if not progress:
+        return None
+    from tqdm import tqdm
+    return tqdm(total=total_s, unit="s", unit_scale=True, desc="simulating", leave=False)
+
+
+def _assemble_results(scene, grid, scalar_chunks, pose_chunks, pose_times, status, reason) -> Results:
+    if scalar_chunks:
+        names = scalar_chunks[0].keys()
+        scalars = {n: np.concatenate([c[n] for c in scalar_chunks]) for n in names}
+        poses = {n: np.concatenate([c[n] for c in pose_chunks]) for n in pose_chunks[0]}
+        t_pose = np.concatenate(pose_times)
+    else:
+        scalars, poses, t_pose = {}, {}, np.zeros(0)
+    t = grid.sample_times[:len(scalars.get("R", []))]
+    for name in ANGLES:
+        if name in scalars:
+            scalars[name] = np.unwrap(scalars[name])
+    if "psi_inertial" in scalars:
+        scalars["psi"] = scalars["psi_inertial"] - scalars["theta"]
+    if "P_motor" in scalars and len(t) > 2:
+        scalars["W_motor"] = cumulative_simpson(scalars["P_motor"], x=t, initial=0.0)
+    elif "P_motor" in scalars:
+        scalars["W_motor"] = np.zeros_like(scalars["P_motor"])
+    attrs = {"solver": "RK44 (explicit, fixed step)", "step_s": grid.step_s,
+             "sample_interval_s": grid.sample_interval_s, "status": status, "status_reason": reason,
+             "interrupted": int(status == "interrupted"), "requested_end_time_s": grid.end_time_s}
+    return Results.from_arrays(scene, t, scalars, t_pose, poses, attrs)
