@@ -284,7 +284,9 @@ def _range_text(meta) -> str:
     lo, hi = meta["low"], meta["high"]
     left = "(" if meta["low_open"] or lo is None else "["
     right = ")" if meta["high_open"] or hi is None else "]"
-    return f"{left}{'-inf' if lo is None else lo:g}, {'inf' if hi is None else hi:g}{right}"
+    lo_text = "-inf" if lo is None else f"{lo:g}"
+    hi_text = "inf" if hi is None else f"{hi:g}"
+    return f"{left}{lo_text}, {hi_text}{right}"
 
 
 def validate(params: Parameters) -> Parameters:

@@ -154,23 +154,27 @@ def simulate(scene: Scene, orbits: float = 4.01, *, max_step_s: float | None = N
             n_steps = (max(1, math.ceil(grid.final_partial_s / grid.step_s - 1e-9)) if partial_interval
                        else (k1 - k0) * grid.steps_per_sample)
             recorder.start_chunk(k1 - k0, n_steps if partial_interval else grid.steps_per_sample)
-            ok = _solve_chunk(mbs, n_steps, times[k0], times[k1])
+            solver_error = _solve_chunk(mbs, n_steps, times[k0], times[k1])
+            if solver_error:
+                status, reason = "diverged", solver_error
+                break
             recorder.store(k1 - k0)
             rows = slice(1, None) if k0 else slice(0, None)
             t = times[k0:k1 + 1][rows]
             q, q_t = recorder.q[rows], recorder.q_t[rows]
             states = States(scene, t, q, q_t)
             obs = scalar_observables(states)
-            why = _divergence(scene, t, q, q_t, obs) or (None if ok else "the Exudyn solver failed")
+            why = _divergence(scene, t, q, q_t, obs)
             if why:
                 status, reason = "diverged", why
                 break
             index = np.arange(k0, k1 + 1)[rows]
             pose_rows = (index % grid.pose_every == 0) | (index == len(times) - 1)
-            poses = pose_arrays(States(scene, t[pose_rows], q[pose_rows], q_t[pose_rows]))
+            poses = pose_arrays(States(scene, t[pose_rows], q[pose_rows], q_t[pose_rows])) if pose_rows.any() else {}
             scalar_chunks.append(obs)
-            pose_chunks.append(poses)
-            pose_times.append(t[pose_rows])
+            if poses:
+                pose_chunks.append(poses)
+                pose_times.append(t[pose_rows])
             k0 = k1
             if bar is not None:
                 bar.update(t[-1] - bar.n)
@@ -179,8 +183,6 @@ def simulate(scene: Scene, orbits: float = 4.01, *, max_step_s: float | None = N
                 break
     except KeyboardInterrupt:
         status, reason = "interrupted", "interrupted by the user"
-    except (RuntimeError, ValueError) as err:   # Exudyn raises these when the state blows up
-        status, reason = "diverged", f"the Exudyn solver failed: {str(err).splitlines()[0][:200]}"
     finally:
         if bar is not None:
             bar.close()
@@ -191,9 +193,15 @@ def simulate(scene: Scene, orbits: float = 4.01, *, max_step_s: float | None = N
     return results
 
 
-def _solve_chunk(mbs, n_steps: int, start: float, end: float) -> bool:
+def _solve_chunk(mbs, n_steps: int, start: float, end: float) -> str | None:
+    """Integrate one chunk; a one-line reason if Exudyn fails (it raises when a state blows up)."""
     settings = solver_settings(n_steps, start, end)
-    return bool(mbs.SolveDynamic(settings, updateInitialValues=True))
+    try:
+        ok = mbs.SolveDynamic(settings, updateInitialValues=True)
+    except (RuntimeError, ValueError) as err:   # exudyn's InternalError derives from RuntimeError
+        first = (str(err).strip().splitlines() or [type(err).__name__])[0]
+        return f"the Exudyn solver failed between t = {start:.6g} s and {end:.6g} s: {first[:200]}"
+    return None if ok else f"the Exudyn solver failed between t = {start:.6g} s and {end:.6g} s"
 
 
 def _progress_bar(total_s: float, progress: bool | None):
@@ -210,8 +218,8 @@ def _assemble_results(scene, grid, scalar_chunks, pose_chunks, pose_times, statu
     if scalar_chunks:
         names = scalar_chunks[0].keys()
         scalars = {n: np.concatenate([c[n] for c in scalar_chunks]) for n in names}
-        poses = {n: np.concatenate([c[n] for c in pose_chunks]) for n in pose_chunks[0]}
-        t_pose = np.concatenate(pose_times)
+        poses = {n: np.concatenate([c[n] for c in pose_chunks]) for n in pose_chunks[0]} if pose_chunks else {}
+        t_pose = np.concatenate(pose_times) if pose_times else np.zeros(0)
     else:
         scalars, poses, t_pose = {}, {}, np.zeros(0)
     t = grid.sample_times[:len(scalars.get("R", []))]

@@ -218,4 +218,12 @@ def _add_penalty_bearing(scene: Scene, rotor: NodeRecord, stator: NodeRecord) ->
         mbs.AddObject(ObjectConnectorCartesianSpringDamper(
             markerNumbers=[m0, m1], stiffness=[k, k, k], damping=[0.0, 0.0, 0.0],
             visualization=VObjectConnectorCartesianSpringDamper(show=False)))
-    scene.bearing = dict(stiffness_N_m=k, arm_m=arm_m, markers_local_z=(arm_m, -arm_m))
+    scene.bearing = dict(stiffness_N_m=k, arm_m=arm_m)
+
+    def bearing_energy(states):
+        energy = 0.0
+        for z in (arm_m, -arm_m):
+            gap = states.point(rotor.name, [0.0, 0.0, z]) - states.point(stator.name, [0.0, 0.0, z])
+            energy = energy + 0.5 * k * np.einsum("ni,ni->n", gap, gap)
+        return energy
+    scene.elastic_energy_terms.append(bearing_energy)

@@ -1,0 +1,70 @@
+"""Hybrid fuzzy sliding-mode controller (thesis ch. 9, spec §5).
+
+u = beta * u_FLC + (1 - beta) * u_SkyhookSMC, the SMC part including its
+skyhook term: beta = 1 is the FLC alone, beta = 0.5 the thesis' FSMC,
+beta = 0 the SkyhookSMC alone. Both laws are evaluated at every call, whatever
+beta, so s, V, V_dot are always reported and the SMC's differencing memory
+stays current if beta is changed mid-run.
+"""
+
+from __future__ import annotations
+
+from .flc import FuzzyController
+from .smc import SkyhookSMC
+
+
+def _checked_beta(beta: float) -> float:
+    beta = float(beta)
+    if not (0.0 <= beta <= 1.0):  # also rejects NaN
+        raise ValueError(f"beta must be in the range [0, 1], got {beta!r}")
+    return beta
+
+
+class HybridFSMC:
+    """Weighted blend of an FLC and a SkyhookSMC; output dL (m).
+
+    Parameters
+    ----------
+    flc : FuzzyController
+    smc : SkyhookSMC
+    beta : float
+        Weight of the FLC, dimensionless, in [0, 1]. Default 0.5 (FSMC).
+    """
+
+    def __init__(self, flc: FuzzyController, smc: SkyhookSMC, beta: float = 0.5):
+        self.flc = flc
+        self.smc = smc
+        self.beta = beta
+
+    @property
+    def beta(self) -> float:
+        return self._beta
+
+    @beta.setter
+    def beta(self, value: float) -> None:
+        self._beta = _checked_beta(value)
+
+    def __call__(self, e: float, ec: float, xi_dot: float,
+                 ec_dot: float | None = None) -> tuple[float, dict[str, float]]:
+        """Return ``(dL, info)``; arguments and units as ``SkyhookSMC.__call__``.
+
+        ``info`` is the SMC's info plus u_flc and u_skyhook_smc (m, the two
+        laws' outputs) and beta.
+        """
+        u_flc = self.flc(e, ec)
+        u_skyhook_smc, info = self.smc(e, ec, xi_dot, ec_dot)
+        beta = self._beta
+        info["u_flc"] = u_flc
+        info["u_skyhook_smc"] = u_skyhook_smc
+        info["beta"] = beta
+        return beta * u_flc + (1.0 - beta) * u_skyhook_smc, info
+
+    def get_state(self) -> dict:
+        """Internal state for checkpointing (the FLC is stateless)."""
+        return {"smc": self.smc.get_state(), "beta": self._beta}
+
+    def set_state(self, state: dict) -> None:
+        """Restore a state returned by ``get_state``."""
+        self.smc.set_state(state["smc"])
+        self.beta = state["beta"]
+

@@ -1,0 +1,85 @@
+"""Figures of the FLC: membership functions (thesis Figs 8.8, 8.9, 8.13) and
+the control surface (Fig. 8.10).
+
+Built on ``matplotlib.figure.Figure`` with the Agg canvas, never pyplot, so
+importing this module does not change anyone's backend or open windows.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from .flc import FuzzyController
+
+# variable -> (thesis figure, axis label of the physical quantity, gain attribute)
+_VARIABLES = {
+    "e": ("Fig. 8.8", "e (rad)", "K_e"),
+    "ec": ("Fig. 8.9", "ec (rad/s)", "K_ec"),
+    "dL": ("Fig. 8.13", "ΔL (m)", "K_u"),
+}
+
+
+def _save(fig: Figure, path: str | Path) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    FigureCanvasAgg(fig)
+    fig.savefig(path, dpi=120)
+    return path
+
+
+def plot_membership_functions(flc: FuzzyController, path: str | Path, variable: str = "e") -> Path:
+    """Membership functions of ``variable`` ("e", "ec" or "dL"); returns the path.
+
+    Bottom axis: the normalised universe; top axis: the physical value it
+    stands for with the controller's current gain.
+    """
+    if variable not in _VARIABLES:
+        raise ValueError(f"variable must be one of {sorted(_VARIABLES)}, got {variable!r}")
+    figure_ref, physical_label, gain_name = _VARIABLES[variable]
+    gain = getattr(flc, gain_name)
+    # inputs are normalised by multiplying with the gain, the output by dividing
+    to_physical = (lambda x: x * gain) if variable == "dL" else (lambda x: x / gain)
+    to_normalised = (lambda x: x / gain) if variable == "dL" else (lambda x: x * gain)
+
+    universe, memberships = flc.membership_functions()
+    fig = Figure(figsize=(7.0, 3.6), layout="constrained")
+    ax = fig.add_subplot()
+    for term, mu in memberships.items():
+        ax.plot(universe, mu, label=term)
+    ax.set_xlim(-1.0, 1.0)
+    ax.set_ylim(0.0, 1.05)
+    ax.set_xlabel(f"normalised {variable}")
+    ax.set_ylabel("degree of membership")
+    ax.secondary_xaxis("top", functions=(to_physical, to_normalised)).set_xlabel(physical_label)
+    ax.legend(ncol=7, loc="lower center", fontsize="small", frameon=False)
+    ax.set_title(f"Gaussian-combination membership functions of {variable} (cf. thesis {figure_ref})",
+                 fontsize="medium")
+    return _save(fig, path)
+
+
+def plot_control_surface(flc: FuzzyController, path: str | Path, n: int = 51,
+                         kind: str = "surface") -> Path:
+    """FLC control surface dL(e, ec) (cf. thesis Fig. 8.10); returns the path.
+
+    ``kind`` is "surface" (3D) or "pcolormesh" (map with contours).
+    """
+    e, ec, dL = flc.surface(n)
+    fig = Figure(figsize=(7.0, 5.0), layout="constrained")
+    if kind == "surface":
+        ax = fig.add_subplot(projection="3d")
+        ax.plot_surface(e, ec, dL, cmap="coolwarm", linewidth=0, antialiased=True)
+        ax.set_zlabel("ΔL (m)")
+    elif kind == "pcolormesh":
+        ax = fig.add_subplot()
+        mesh = ax.pcolormesh(e, ec, dL, cmap="coolwarm", shading="auto")
+        ax.contour(e, ec, dL, levels=11, colors="k", linewidths=0.5)
+        fig.colorbar(mesh, ax=ax, label="ΔL (m)")
+    else:
+        raise ValueError(f"kind must be 'surface' or 'pcolormesh', got {kind!r}")
+    ax.set_xlabel("e (rad)")
+    ax.set_ylabel("ec (rad/s)")
+    ax.set_title("FLC control surface (cf. thesis Fig. 8.10)", fontsize="medium")
+    return _save(fig, path)
