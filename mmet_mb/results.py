@@ -123,6 +123,9 @@ class Results:
         os.close(fd)
         try:
             self.ds.to_netcdf(tmp, engine=NETCDF_ENGINE, encoding=encoding)
+            umask = os.umask(0)
+            os.umask(umask)
+            os.chmod(tmp, 0o666 & ~umask)   # mkstemp creates 0600; give the file the usual mode
             os.replace(tmp, path)
         except BaseException:
             Path(tmp).unlink(missing_ok=True)

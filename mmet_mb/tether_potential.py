@@ -35,6 +35,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .discretisation import lump_subspan
+
 from .parameters import Parameters
 
 # Below this ratio b / max(|x₁|, |x₂|) a line crossing its closest-approach point is indistinguishable, at
@@ -141,10 +143,10 @@ def tube_mass_points(length, line_density, n_points=None, positions=None):
         if n_points is None or int(n_points) != n_points or n_points < 0:
             raise ValueError(f"n_points must be a non-negative integer, got {n_points!r}")
         fractions = np.arange(1, int(n_points) + 1) / (int(n_points) + 1)
+    lumped = lump_subspan(line_density, length, fractions)
     grid = np.concatenate(([0.0], fractions, [1.0]))
-    midpoints = np.concatenate(([0.0], 0.5 * (grid[1:] + grid[:-1]), [1.0]))
-    mass_fraction = np.diff(midpoints)
-    return grid * length, mass_fraction * (line_density * length)
+    masses = np.concatenate(([lumped.rim_end_mass_kg], lumped.point_masses_kg, [lumped.payload_end_mass_kg]))
+    return grid * length, masses
 
 
 def discrete_tube_potential(mu, line_density, start, direction, length, n_points=None, positions=None):

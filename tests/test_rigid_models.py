@@ -17,7 +17,7 @@ RIGID = ["dumbbell_tether", "dumbbell_mmet", "cylindrical_mmet", "rigid_mmet"]
 
 def test_kepler_point_mass_follows_the_analytic_orbit():
     """A point mass over Tn = 4.01 vs the analytic Kepler solution: position error < 1 m (measured
-    ≈ 5 mm at the default 4.97 s step), energy and |H| conserved to 1e-9 relative (measured ~1e-11)."""
+    ≈ 8 cm at the default 9.94 s step), energy and |H| conserved to 1e-9 relative (measured ~1e-11)."""
     p = Parameters()
     r = simulate(build("point_mass", p), 4.01)
     o = p.orbit
@@ -134,8 +134,8 @@ def test_motor_work_equals_torque_times_spin_angle(model, rigid_runs):
 
 @pytest.mark.parametrize("model", ["dumbbell_mmet", "cylindrical_mmet"])
 def test_step_halving_changes_psi_less_than_stated_accuracy(model, rigid_runs):
-    """Stated accuracy of the default step: ψ at Tn = 4.01 to 1e-6 rad and R to 1 mm (measured: 1.4e-8 rad,
-    1.5e-5 m)."""
+    """Stated accuracy of the default step: ψ at Tn = 4.01 to 1e-6 rad and R to 1 mm (measured: 2.9e-7 rad,
+    2e-4 m)."""
     coarse = rigid_runs[model]
     fine = simulate(build(model, Parameters()), 4.01, max_step_s=coarse.ds.attrs["step_s"] / 2)
     assert abs(float(fine["psi"][-1] - coarse["psi"][-1])) < 1e-6

@@ -17,5 +17,6 @@ def point_mass(p: Parameters, torque_function=None) -> Scene:
     scene.bodies.append(BodyRecord("payload1", "payload1", np.zeros(3), np.eye(3), p.payload.mass_kg))
     scene.hub = "payload1"
     scene.payloads = ()
-    scene.default_max_step_s = 5.0
+    # RK44 at ≈ 10 s (T/800): Kepler error 8 cm over Tn = 4.01; ψ changes 3e-7 rad when halved.
+    scene.default_max_step_s = 10.0
     return scene

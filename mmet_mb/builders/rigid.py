@@ -132,7 +132,8 @@ def _build_rigid(model, p: Parameters, *, motor_mass, cylinders, tube, motor, to
         if stator_mode:
             scene.bodies.append(BodyRecord("stator", "stator", np.zeros(3), np.eye(3), scene.node("stator").mass_kg,
                                            "cylinder", r_M, 0.5 * p.motor.length_m, Z.copy()))
-    scene.default_max_step_s = 5.0
+    # RK44 at ≈ 10 s (T/800): Kepler error 8 cm over Tn = 4.01; ψ changes 3e-7 rad when halved.
+    scene.default_max_step_s = 10.0
     return scene
 
 
