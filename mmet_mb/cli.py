@@ -45,8 +45,12 @@ def cmd_run(args) -> int:
     _check_output(out)
     params = _parameters(args)
     scene = build(args.model, params)
+    from .simulation import Checkpoint
+    checkpoint_path = Path(args.checkpoint) if args.checkpoint else out.with_suffix(".checkpoint")
+    checkpoint = Checkpoint(str(checkpoint_path), args.checkpoint_every) if args.checkpoint_every else None
     try:
-        results = simulate(scene, args.orbits, progress=False if args.no_progress else None)
+        results = simulate(scene, args.orbits, progress=False if args.no_progress else None,
+                           checkpoint=checkpoint, resume=str(checkpoint_path) if args.resume else None)
     except SimulationDiverged as err:
         partial = out.with_suffix(".partial.nc")
         if err.partial is not None and err.partial.ds.sizes.get("t", 0):
@@ -55,6 +59,8 @@ def cmd_run(args) -> int:
         raise
     results.save(out)
     status = results.ds.attrs.get("status", "complete")
+    if status == "complete" and (checkpoint or args.resume):
+        checkpoint_path.unlink(missing_ok=True)       # the results file supersedes it
     print(f"{args.model}: {len(results.t)} samples to Tn = {results.orbits[-1]:.4g} "
           f"(t = {results.t[-1]:.6g} s, step {results.ds.attrs['step_s']:.4g} s, {status}) → {out}")
     if "stress_max" in results:
@@ -115,6 +121,9 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--out", default="run.nc", help="results file (NetCDF, default run.nc)")
     run.add_argument("--figures", metavar="DIR", help="also write the figures into DIR")
     run.add_argument("--no-progress", action="store_true", help="no progress bar")
+    run.add_argument("--checkpoint-every", type=float, metavar="ORBITS", help="write restartable state every ORBITS")
+    run.add_argument("--checkpoint", metavar="FILE", help="checkpoint file (default: OUT with suffix .checkpoint)")
+    run.add_argument("--resume", action="store_true", help="continue from the checkpoint file")
     run.set_defaults(func=cmd_run)
 
     fig = sub.add_parser("figures", help="write the thesis figures of a results file as PNGs")

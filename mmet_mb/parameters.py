@@ -163,7 +163,27 @@ class SolverParams:
     max_step_s: float = _p(0.0, "s", 0, None, doc="0 = the model's default; the step divides the sample interval")
     samples_per_orbit: int = _p(400, "1", 4, 100000)
     pose_samples_per_orbit: int = _p(100, "1", 1, 100000, doc="coarser grid for body poses; divides samples_per_orbit")
-    chunks_per_orbit: int = _p(20, "1", 1, 100000, doc="integration chunks: progress, divergence checks, checkpoints")
+    chunks_per_orbit: int = _p(5, "1", 1, 100000, doc="integration chunks: progress, divergence checks, checkpoints, streaming")
+
+
+@dataclass
+class ControlParams:
+    """Spin-up tracking by tether length (SPEC §5, thesis ch. 8–9). Gains are project defaults."""
+
+    controller: str = _p("none", "", choices=("none", "flc", "smc", "fsmc"),
+                         doc="none: fixed length; flc: β = 1; smc: β = 0; fsmc: the weight beta")
+    beta: float = _p(0.5, "1", 0, 1, doc="hybrid weight u = β u_FLC + (1 − β) u_SMC (fsmc only)")
+    period_s: float = _p(1.0, "s", 0, None, doc="control period with zero-order hold; 0 = every step")
+    rate_limit_m_s: float = _p(10.0, "m/s", 0, None, low_open=True, doc="reel rate limit |dL_cmd/dt|")
+    length_bound_fraction: float = _p(0.05, "1", 0, 0.9, doc="|ΔL| ≤ fraction · L0")
+    kappa: float = _p(1.02, "1", 0, None, doc="reference spin-up factor over the nominal τ/I_nom")
+    K_e: float = _p(10.0, "1/rad", 0, None, low_open=True, doc="FLC error gain onto the normalised universe")
+    K_ec: float = _p(1000.0, "s/rad", 0, None, low_open=True, doc="FLC change-in-error gain")
+    K_u: float = _p(2500.0, "m", 0, None, low_open=True, doc="FLC output scale to ΔL")
+    smc_lambda: float = _p(0.01, "1/s", 0, None, low_open=True, doc="sliding surface slope λ")
+    smc_phi: float = _p(5e-4, "rad/s", 0, None, low_open=True, doc="boundary layer Φ")
+    smc_K: float = _p(2500.0, "m", 0, None, doc="switching gain K")
+    skyhook_c0: float = _p(365.0, "N s/m", 0, None, doc="skyhook damping coefficient c0")
 
 
 @dataclass
@@ -177,6 +197,7 @@ class Parameters:
     discretisation: DiscretisationParams = field(default_factory=DiscretisationParams)
     initial: InitialParams = field(default_factory=InitialParams)
     solver: SolverParams = field(default_factory=SolverParams)
+    control: ControlParams = field(default_factory=ControlParams)
 
     # -- I/O --------------------------------------------------------------------------------------
     def to_dict(self) -> dict[str, dict[str, Any]]:

@@ -14,12 +14,13 @@ chunk a pre-step function records the system coordinates at each sample and runs
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import exudyn as exu
 from scipy.integrate import cumulative_simpson
 
+from . import checkpoints
 from .errors import ParameterError, SimulationDiverged
 from .observables import ANGLES, States, pose_arrays, scalar_observables
 from .orbit import time_of_orbits
@@ -38,6 +39,7 @@ class TimeGrid:
     final_partial_s: float       # > 0: one more sample at end_time_s after a shorter interval
     pose_every: int              # every pose_every-th sample carries poses
     chunk_samples: int
+    samples_per_orbit: int
 
     @property
     def step_s(self) -> float:
@@ -64,7 +66,7 @@ def plan_time_grid(scene: Scene, orbits: float, max_step_s: float | None = None)
         partial = 0.0
     pose_every = p.solver.samples_per_orbit // p.solver.pose_samples_per_orbit
     chunk = max(1, round(p.solver.samples_per_orbit / p.solver.chunks_per_orbit))
-    return TimeGrid(end, dt_sample, steps, k_last + 1, partial, pose_every, chunk)
+    return TimeGrid(end, dt_sample, steps, k_last + 1, partial, pose_every, chunk, p.solver.samples_per_orbit)
 
 
 def solver_settings(step_count: int, start: float, end: float) -> exu.SimulationSettings:
@@ -122,12 +124,22 @@ def _divergence(scene: Scene, t, q, q_t, obs) -> str | None:
     return None
 
 
+@dataclass
+class Checkpoint:
+    """Write restartable state to ``path`` every ``every_orbits`` orbits (atomically; at chunk ends)."""
+
+    path: str
+    every_orbits: float = 10.0
+
+
 def simulate(scene: Scene, orbits: float = 4.01, *, max_step_s: float | None = None, progress: bool | None = None,
-             on_chunk=None) -> Results:
+             on_chunk=None, checkpoint: Checkpoint | None = None, resume: str | None = None) -> Results:
     """Integrate the scene for ``orbits`` orbital periods (Tn) and return its :class:`Results`.
 
     ``progress``: a tqdm bar (default: when stderr is a terminal). ``on_chunk(chunk)``: called after each
     chunk with the new samples (see docs/results_schema.md); returning False stops the run.
+    ``checkpoint``: write restartable state periodically; ``resume``: continue from such a file (the scene
+    must be built from the same model and parameters; the resumed run equals the uninterrupted one).
     Raises :class:`SimulationDiverged` (carrying the partial results) if the states become unphysical.
     A KeyboardInterrupt stops cleanly and returns the partial results (``attrs['interrupted'] = 1``).
     """
@@ -136,21 +148,21 @@ def simulate(scene: Scene, orbits: float = 4.01, *, max_step_s: float | None = N
     grid = plan_time_grid(scene, orbits, max_step_s)
     mbs = scene.mbs
     recorder = _Recorder(scene, len(mbs.systemData.GetODE2Coordinates()))
-    mbs.SetPreStepUserFunction(recorder)
-    bar = _progress_bar(grid.end_time_s, progress)
     times = grid.sample_times
-    scalar_chunks, pose_chunks, pose_times = [], [], []
+    run = _RunState()
+    if resume is not None:
+        run = checkpoints.restore(resume, scene, grid)
+    next_checkpoint = _next_checkpoint_sample(run.k0, checkpoint, grid)
+    mbs.SetPreStepUserFunction(recorder)
+    bar = _progress_bar(grid.end_time_s, progress, initial=times[run.k0])
     status, reason = "complete", ""
-    k0 = 0
     try:
-        while k0 < len(times) - 1:
+        while run.k0 < len(times) - 1:
+            k0 = run.k0
             k1 = min(k0 + grid.chunk_samples, len(times) - 1)
             partial_interval = k1 == len(times) - 1 and grid.final_partial_s > 0
-            if partial_interval:
-                k1_full = k1 - 1
-                if k1_full > k0:   # finish the whole samples first, then the short interval
-                    k1 = k1_full
-                    partial_interval = False
+            if partial_interval and k1 - 1 > k0:   # finish the whole samples first, then the short interval
+                k1, partial_interval = k1 - 1, False
             n_steps = (max(1, math.ceil(grid.final_partial_s / grid.step_s - 1e-9)) if partial_interval
                        else (k1 - k0) * grid.steps_per_sample)
             recorder.start_chunk(k1 - k0, n_steps if partial_interval else grid.steps_per_sample)
@@ -162,8 +174,7 @@ def simulate(scene: Scene, orbits: float = 4.01, *, max_step_s: float | None = N
             rows = slice(1, None) if k0 else slice(0, None)
             t = times[k0:k1 + 1][rows]
             q, q_t = recorder.q[rows], recorder.q_t[rows]
-            states = States(scene, t, q, q_t)
-            obs = scalar_observables(states)
+            obs = scalar_observables(States(scene, t, q, q_t))
             why = _divergence(scene, t, q, q_t, obs)
             if why:
                 status, reason = "diverged", why
@@ -171,11 +182,10 @@ def simulate(scene: Scene, orbits: float = 4.01, *, max_step_s: float | None = N
             index = np.arange(k0, k1 + 1)[rows]
             pose_rows = (index % grid.pose_every == 0) | (index == len(times) - 1)
             poses = pose_arrays(States(scene, t[pose_rows], q[pose_rows], q_t[pose_rows])) if pose_rows.any() else {}
-            scalar_chunks.append(obs)
-            if poses:
-                pose_chunks.append(poses)
-                pose_times.append(t[pose_rows])
-            k0 = k1
+            run.append(k1, obs, t[pose_rows], poses)
+            if next_checkpoint is not None and k1 >= next_checkpoint and k1 < len(times) - 1:
+                checkpoints.write(checkpoint.path, scene, grid, run)
+                next_checkpoint = _next_checkpoint_sample(k1, checkpoint, grid)
             if bar is not None:
                 bar.update(t[-1] - bar.n)
             if on_chunk is not None and on_chunk({"t": t, **obs, "t_pose": t[pose_rows], **poses}) is False:
@@ -187,10 +197,35 @@ def simulate(scene: Scene, orbits: float = 4.01, *, max_step_s: float | None = N
         if bar is not None:
             bar.close()
         mbs.SetPreStepUserFunction(0)
-    results = _assemble_results(scene, grid, scalar_chunks, pose_chunks, pose_times, status, reason)
+    results = _assemble_results(scene, grid, run, status, reason)
     if status == "diverged":
         raise SimulationDiverged(f"simulation of {scene.model} diverged: {reason}", partial=results)
     return results
+
+
+@dataclass
+class _RunState:
+    """What a run has produced so far: the next chunk's first sample and the chunks' arrays."""
+
+    k0: int = 0
+    scalar_chunks: list = field(default_factory=list)
+    pose_chunks: list = field(default_factory=list)
+    pose_times: list = field(default_factory=list)
+
+    def append(self, k1: int, obs: dict, t_pose: np.ndarray, poses: dict) -> None:
+        self.k0 = k1
+        self.scalar_chunks.append(obs)
+        if poses:
+            self.pose_chunks.append(poses)
+            self.pose_times.append(t_pose)
+
+
+def _next_checkpoint_sample(k: int, checkpoint: Checkpoint | None, grid: TimeGrid) -> int | None:
+    """First sample index after k that is a multiple of the checkpoint interval (in samples)."""
+    if checkpoint is None:
+        return None
+    every = max(1, round(checkpoint.every_orbits * grid.samples_per_orbit))
+    return (k // every + 1) * every
 
 
 def _solve_chunk(mbs, n_steps: int, start: float, end: float) -> str | None:
@@ -204,17 +239,18 @@ def _solve_chunk(mbs, n_steps: int, start: float, end: float) -> str | None:
     return None if ok else f"the Exudyn solver failed between t = {start:.6g} s and {end:.6g} s"
 
 
-def _progress_bar(total_s: float, progress: bool | None):
+def _progress_bar(total_s: float, progress: bool | None, initial: float = 0.0):
     import sys
     if progress is None:
         progress = sys.stderr.isatty()
     if not progress:
         return None
     from tqdm import tqdm
-    return tqdm(total=total_s, unit="s", unit_scale=True, desc="simulating", leave=False)
+    return tqdm(total=total_s, initial=initial, unit="s", unit_scale=True, desc="simulating", leave=False)
 
 
-def _assemble_results(scene, grid, scalar_chunks, pose_chunks, pose_times, status, reason) -> Results:
+def _assemble_results(scene, grid, run: "_RunState", status, reason) -> Results:
+    scalar_chunks, pose_chunks, pose_times = run.scalar_chunks, run.pose_chunks, run.pose_times
     if scalar_chunks:
         names = scalar_chunks[0].keys()
         scalars = {n: np.concatenate([c[n] for c in scalar_chunks]) for n in names}

@@ -1,0 +1,31 @@
+"""The examples run (python-control style: examples are exercised in CI)."""
+
+import importlib.util
+from pathlib import Path
+
+import pytest
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+
+
+def load(name):
+    spec = importlib.util.spec_from_file_location(name, EXAMPLES / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_kepler_example():
+    assert load("kepler_check").main(1.0) < 1.0        # metres: the Kepler test's bound
+
+
+def test_rigid_spinup_example():
+    summary = load("rigid_mmet_spinup").main(0.5)
+    key = "spin rate relative to the local vertical, end [rad/s]"
+    assert summary[key] > summary["spin rate relative to the local vertical, start [rad/s]"]
+
+
+@pytest.mark.parametrize("path", sorted(EXAMPLES.glob("*.py")), ids=lambda p: p.name)
+def test_every_example_has_a_docstring_and_main(path):
+    text = path.read_text()
+    assert text.lstrip().startswith('"""') and "def main(" in text
