@@ -132,3 +132,38 @@ def kepler_state_at(t, a_m, e, inclination, raan, arg_perigee, true_anomaly0, mu
     r_pf = np.stack([r * np.cos(nu), r * np.sin(nu), 0.0 * r], axis=-1)
     v_pf = math.sqrt(mu / p) * np.stack([-np.sin(nu), e + np.cos(nu), 0.0 * nu], axis=-1)
     return r_pf @ rot.T, v_pf @ rot.T
+
+
+def conic_points(r, v, mu, n_points: int = 256, max_radius_m: float | None = None):
+    """ECI points (m) of the osculating conic through state (r, v), and whether it is closed.
+
+    Ellipses are sampled uniformly in eccentric anomaly (smooth all round when drawn); hyperbolic or
+    parabolic states (a released payload) give the open branch out to ``max_radius_m`` (default 4·|r|).
+    A radial state has no conic: the two-point segment [r, r] is returned.
+    """
+    r = np.asarray(r, float)
+    v = np.asarray(v, float)
+    if np.linalg.norm(np.cross(r, v)) == 0.0:
+        return np.array([r, r]), False
+    el = elements_from_state(r, v, mu)
+    rot = perifocal_to_eci(el.inclination, el.raan, el.arg_perigee)
+    p = el.specific_angular_momentum**2 / mu
+    if el.e < 1.0:
+        E = np.linspace(0.0, 2.0 * np.pi, n_points, endpoint=False)
+        x = el.a_m * (np.cos(E) - el.e)
+        y = el.a_m * math.sqrt(1.0 - el.e**2) * np.sin(E)
+        closed = True
+    else:
+        r_max = max_radius_m if max_radius_m is not None else 4.0 * float(np.linalg.norm(r))
+        nu_max = np.arccos(np.clip((p / r_max - 1.0) / el.e, -1.0, 1.0))
+        nu = np.linspace(-nu_max, nu_max, n_points)
+        radius = p / (1.0 + el.e * np.cos(nu))
+        x, y = radius * np.cos(nu), radius * np.sin(nu)
+        closed = False
+    return np.stack([x, y, 0.0 * x], axis=-1) @ rot.T, closed
+
+
+def period_of_state(r, v, mu) -> float | None:
+    """Two-body period (s) of a state, None when it is not bound."""
+    el = elements_from_state(r, v, mu)
+    return period(el.a_m, mu) if el.specific_energy < 0.0 else None

@@ -69,7 +69,7 @@ def plan_time_grid(scene: Scene, orbits: float, max_step_s: float | None = None)
     return TimeGrid(end, dt_sample, steps, k_last + 1, partial, pose_every, chunk, p.solver.samples_per_orbit)
 
 
-def solver_settings(step_count: int, start: float, end: float) -> exu.SimulationSettings:
+def solver_settings(step_count: int, start: float, end: float, sensors_every_step: bool = False) -> exu.SimulationSettings:
     s = exu.SimulationSettings()
     ti = s.timeIntegration
     ti.solverType = exu.DynamicSolverType.RK44
@@ -79,7 +79,8 @@ def solver_settings(step_count: int, start: float, end: float) -> exu.Simulation
     ti.verboseMode = 0
     ti.startTime, ti.endTime, ti.numberOfSteps = start, end, step_count
     s.solution.file.write = False                        # the default writes every 0.01 s
-    s.solution.sensors.writePeriod = 1e30
+    # Sensors store nothing unless a scene asks for every step (0.999 h: one row per step despite round-off).
+    s.solution.sensors.writePeriod = 0.999 * (end - start) / step_count if sensors_every_step else 1e30
     return s
 
 
@@ -166,7 +167,7 @@ def simulate(scene: Scene, orbits: float = 4.01, *, max_step_s: float | None = N
             n_steps = (max(1, math.ceil(grid.final_partial_s / grid.step_s - 1e-9)) if partial_interval
                        else (k1 - k0) * grid.steps_per_sample)
             recorder.start_chunk(k1 - k0, n_steps if partial_interval else grid.steps_per_sample)
-            solver_error = _solve_chunk(mbs, n_steps, times[k0], times[k1])
+            solver_error = _solve_chunk(mbs, n_steps, times[k0], times[k1], scene.sensors_every_step)
             if solver_error:
                 status, reason = "diverged", solver_error
                 break
@@ -188,7 +189,7 @@ def simulate(scene: Scene, orbits: float = 4.01, *, max_step_s: float | None = N
                 next_checkpoint = _next_checkpoint_sample(k1, checkpoint, grid)
             if bar is not None:
                 bar.update(t[-1] - bar.n)
-            if on_chunk is not None and on_chunk({"t": t, **obs, "t_pose": t[pose_rows], **poses}) is False:
+            if on_chunk is not None and on_chunk(_chunk_for_streaming(t, obs, t[pose_rows], poses)) is False:
                 status, reason = "stopped", f"stopped by on_chunk at t = {t[-1]:.6g} s"
                 break
     except KeyboardInterrupt:
@@ -220,6 +221,14 @@ class _RunState:
             self.pose_times.append(t_pose)
 
 
+def _chunk_for_streaming(t, obs, t_pose, poses) -> dict:
+    """New samples for ``on_chunk``; angles are wrapped to (−π, π] (the saved results are unwrapped)."""
+    chunk = {"t": t, **obs, "t_pose": t_pose, **poses}
+    if "psi_inertial" in obs:
+        chunk["psi"] = np.angle(np.exp(1j * (obs["psi_inertial"] - obs["theta"])))
+    return chunk
+
+
 def _next_checkpoint_sample(k: int, checkpoint: Checkpoint | None, grid: TimeGrid) -> int | None:
     """First sample index after k that is a multiple of the checkpoint interval (in samples)."""
     if checkpoint is None:
@@ -228,9 +237,9 @@ def _next_checkpoint_sample(k: int, checkpoint: Checkpoint | None, grid: TimeGri
     return (k // every + 1) * every
 
 
-def _solve_chunk(mbs, n_steps: int, start: float, end: float) -> str | None:
+def _solve_chunk(mbs, n_steps: int, start: float, end: float, sensors_every_step: bool = False) -> str | None:
     """Integrate one chunk; a one-line reason if Exudyn fails (it raises when a state blows up)."""
-    settings = solver_settings(n_steps, start, end)
+    settings = solver_settings(n_steps, start, end, sensors_every_step)
     try:
         ok = mbs.SolveDynamic(settings, updateInitialValues=True)
     except (RuntimeError, ValueError) as err:   # exudyn's InternalError derives from RuntimeError
@@ -271,4 +280,5 @@ def _assemble_results(scene, grid, run: "_RunState", status, reason) -> Results:
     attrs = {"solver": "RK44 (explicit, fixed step)", "step_s": grid.step_s,
              "sample_interval_s": grid.sample_interval_s, "status": status, "status_reason": reason,
              "interrupted": int(status == "interrupted"), "requested_end_time_s": grid.end_time_s}
+    attrs.update(scene.results_attrs)
     return Results.from_arrays(scene, t, scalars, t_pose, poses, attrs)

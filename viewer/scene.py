@@ -1,0 +1,191 @@
+"""The 3D scene: Earth, osculating orbit, CoM trail, ECI axes and the MMET bodies and tether.
+
+Units and frames (see shared/notes/viser-findings.md §4): one scene unit is 1000 km;
+vertex buffers are float32 in the browser, so everything small (bodies, tether) is drawn
+in local coordinates under ``/world/mmet``, a float64 frame placed at the centre of mass.
+``/world`` itself is the floating origin: at (0, 0, 0) in the Earth-centred view and at
+−r_com in the body-centred view, where the tether system is seen at true scale.
+
+A frame's ``scale`` does not scale its children in viser, so the tether exaggeration k is
+applied per child: offsets from the CoM times k, body meshes scaled by k · body_size.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import viser
+
+from .data import Geometry
+from .timeline import Pose
+
+SCENE_UNIT_M = 1.0e6
+
+EARTH_BLUE = (40, 90, 200)
+ORBIT_YELLOW = (255, 200, 0)
+TRAIL_CYAN = (0, 210, 255)
+MOTOR_RED = (225, 60, 45)
+PAYLOAD_GREEN = (70, 210, 90)
+MASS_POINT_GREY = (235, 235, 235)
+TETHER_WHITE = (240, 240, 240)
+
+# Display radii of bodies the model treats as points (m, before the body-size factor).
+POINT_RADIUS_MASS_POINT_M = 0.5
+POINT_RADIUS_BODY_M = 1.5
+
+
+@dataclass
+class ViewSettings:
+    exaggeration: float = 8.0    # tether-system scale about its CoM
+    body_size: float = 2000.0    # extra factor on body meshes only (they are metres on a 100 km tether)
+    body_centred: bool = False
+    show_trail: bool = True
+
+
+def cylinder_mesh(radius: float, length: float, axis: np.ndarray, segments: int = 24) -> tuple[np.ndarray, np.ndarray]:
+    """Closed cylinder centred at the origin along ``axis``; caps have their own vertices so
+    the browser's computed normals give flat ends and a smooth side."""
+    axis = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
+    helper = np.array([1.0, 0.0, 0.0]) if abs(axis[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    e1 = np.cross(axis, helper)
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(axis, e1)
+    ang = np.linspace(0.0, 2 * np.pi, segments, endpoint=False)
+    ring = radius * (np.outer(np.cos(ang), e1) + np.outer(np.sin(ang), e2))
+    top, bottom = 0.5 * length * axis, -0.5 * length * axis
+    k = np.arange(segments)
+    k1 = (k + 1) % segments
+    # side: rings 0 (bottom) and 1 (top); caps: rings 2 (bottom) and 3 (top) plus two centres
+    vertices = np.vstack([ring + bottom, ring + top, ring + bottom, ring + top, bottom, top])
+    c_bottom, c_top = 4 * segments, 4 * segments + 1
+    side = np.vstack([np.column_stack([k, k1, segments + k1]), np.column_stack([k, segments + k1, segments + k])])
+    cap_b = np.column_stack([np.full(segments, c_bottom), 2 * segments + k1, 2 * segments + k])
+    cap_t = np.column_stack([np.full(segments, c_top), 3 * segments + k, 3 * segments + k1])
+    return vertices.astype(np.float32), np.vstack([side, cap_b, cap_t]).astype(np.uint32)
+
+
+def sphere_mesh(radius: float, n_lat: int = 8, n_lon: int = 12) -> tuple[np.ndarray, np.ndarray]:
+    """Small UV sphere for the batched mass points."""
+    lat = np.linspace(0.0, np.pi, n_lat + 1)
+    lon = np.linspace(0.0, 2 * np.pi, n_lon, endpoint=False)
+    la, lo = np.meshgrid(lat, lon, indexing="ij")
+    v = radius * np.stack([np.sin(la) * np.cos(lo), np.sin(la) * np.sin(lo), np.cos(la)], -1).reshape(-1, 3)
+    faces = []
+    for i in range(n_lat):
+        for j in range(n_lon):
+            a, b = i * n_lon + j, i * n_lon + (j + 1) % n_lon
+            c, d = a + n_lon, b + n_lon
+            faces += [(a, c, b), (b, c, d)]
+    return v.astype(np.float32), np.array(faces, dtype=np.uint32)
+
+
+def tether_segment_pairs(subspan: np.ndarray) -> np.ndarray:
+    """(S, 2) point indices of consecutive tether points on the same sub-span."""
+    k = np.arange(len(subspan) - 1)
+    return np.column_stack([k, k + 1])[subspan[:-1] == subspan[1:]]
+
+
+class MmetScene:
+    """Owns the scene nodes; :meth:`show` moves them to one :class:`Pose` in one atomic update."""
+
+    def __init__(self, server: viser.ViserServer, geometry: Geometry, settings: ViewSettings):
+        self.server = server
+        self.geometry = geometry
+        scene = server.scene
+        scene.set_up_direction("+z")
+        # No HDRI: on software WebGL it costs ~5 s of page load; a sun and some ambient light
+        # shade the Earth well enough.
+        scene.configure_environment_map(None)
+        scene.configure_default_lights(False)
+        scene.add_light_ambient("/lights/ambient", intensity=0.35)
+        scene.add_light_directional("/lights/sun", intensity=2.5, position=(10.0, -6.0, 5.0))
+        scene.set_background_image(np.zeros((4, 4, 3), dtype=np.uint8))
+
+        self.world = scene.add_frame("/world", show_axes=False)
+        r_earth = geometry.earth_radius_m / SCENE_UNIT_M
+        self.earth = scene.add_icosphere("/world/earth", radius=r_earth, color=EARTH_BLUE, subdivisions=6,
+                                         cast_shadow=False, receive_shadow=False)
+        # ECI axes as thin screen-space lines (a cylinder glyph would be tens of km thick, and the
+        # X axis runs through perigee, where the system starts); hidden in the body-centred view.
+        axis_points = np.array([[[0, 0, 0], [1, 0, 0]], [[0, 0, 0], [0, 1, 0]], [[0, 0, 0], [0, 0, 1]]],
+                               np.float32) * 1.6 * r_earth
+        axis_colours = np.array([[[230, 40, 40]] * 2, [[40, 200, 60]] * 2, [[60, 110, 255]] * 2], np.uint8)
+        self.axes = scene.add_line_segments("/world/eci_axes", points=axis_points, colors=axis_colours,
+                                            thickness=2.0, thickness_units="screen")
+        self.orbit = scene.add_spline_catmull_rom("/world/orbit", points=np.zeros((4, 3)), closed=True,
+                                                  color=ORBIT_YELLOW, thickness=2.0, thickness_units="screen",
+                                                  segments=1024)  # default is 20 segments for the whole curve
+        self.trail = scene.add_line_segments("/world/trail", points=np.zeros((1, 2, 3), np.float32),
+                                             colors=TRAIL_CYAN, thickness=3.0, thickness_units="screen")
+        self.mmet = scene.add_frame("/world/mmet", show_axes=False)
+
+        self.body_handles: dict[int, viser.SceneNodeHandle] = {}
+        self.mass_point_index = [i for i, n in enumerate(geometry.body_names)
+                                 if geometry.body_shape[i] != "cylinder" and n.startswith("m") and n[1:].isdigit()]
+        for i, name in enumerate(geometry.body_names):
+            if i in self.mass_point_index:
+                continue
+            if geometry.body_shape[i] == "cylinder":
+                verts, faces = cylinder_mesh(geometry.body_radius_m[i] / SCENE_UNIT_M,
+                                             geometry.body_length_m[i] / SCENE_UNIT_M, geometry.body_axis[i])
+            else:
+                verts, faces = sphere_mesh(POINT_RADIUS_BODY_M / SCENE_UNIT_M)
+            colour = PAYLOAD_GREEN if name.startswith("payload") else MOTOR_RED
+            self.body_handles[i] = scene.add_mesh_simple(f"/world/mmet/{name}", verts, faces, color=colour,
+                                                         cast_shadow=False, receive_shadow=False)
+        self.mass_points = None
+        if self.mass_point_index:
+            verts, faces = sphere_mesh(POINT_RADIUS_MASS_POINT_M / SCENE_UNIT_M)
+            n = len(self.mass_point_index)
+            self.mass_points = scene.add_batched_meshes_simple(
+                "/world/mmet/mass_points", verts, faces, batched_wxyzs=np.tile([1.0, 0, 0, 0], (n, 1)),
+                batched_positions=np.zeros((n, 3)), batched_colors=MASS_POINT_GREY,
+                cast_shadow=False, receive_shadow=False)
+        self.tether = None
+        self.tether_pairs = None
+        if geometry.tether_subspan is not None and len(geometry.tether_subspan) >= 2:
+            self.tether_pairs = tether_segment_pairs(geometry.tether_subspan)
+            self.tether = scene.add_line_segments(
+                "/world/mmet/tether", points=np.zeros((len(self.tether_pairs), 2, 3), np.float32),
+                colors=TETHER_WHITE, thickness=2.0, thickness_units="screen")
+        self._body_scale: float | None = None
+
+    def set_orbit(self, points_m: np.ndarray, closed: bool) -> None:
+        self.orbit.points = points_m / SCENE_UNIT_M
+        self.orbit.closed = closed
+
+    def set_trail(self, path_m: np.ndarray | None) -> None:
+        if path_m is None or len(path_m) < 2:
+            self.trail.visible = False
+            return
+        p = (path_m / SCENE_UNIT_M).astype(np.float32)
+        self.trail.points = np.stack([p[:-1], p[1:]], axis=1)
+        self.trail.visible = True
+
+    def show(self, pose: Pose, settings: ViewSettings) -> None:
+        """Place every node for ``pose``. Call inside ``server.atomic()`` for a tear-free frame."""
+        k = settings.exaggeration
+        com = pose.com_m / SCENE_UNIT_M
+        # Absolute positions (not deltas): viser drops pose updates below rtol 1e-5 of the value,
+        # and an absolute update catches up on the next frame instead of accumulating the error.
+        self.world.position = -com if settings.body_centred else np.zeros(3)
+        self.axes.visible = not settings.body_centred
+        self.mmet.position = com
+        offsets = pose.body_offset_m * (k / SCENE_UNIT_M)
+        body_scale = k * settings.body_size
+        for i, handle in self.body_handles.items():
+            handle.position = offsets[i]
+            handle.wxyz = pose.body_wxyz[i]
+            if body_scale != self._body_scale:
+                handle.scale = body_scale
+        if self.mass_points is not None:
+            idx = self.mass_point_index
+            self.mass_points.batched_positions = offsets[idx]
+            self.mass_points.batched_wxyzs = pose.body_wxyz[idx]
+            if body_scale != self._body_scale:
+                self.mass_points.batched_scales = np.full(len(idx), body_scale)
+        if self.tether is not None and pose.tether_offset_m is not None:
+            pts = (pose.tether_offset_m * (k / SCENE_UNIT_M)).astype(np.float32)
+            self.tether.points = pts[self.tether_pairs]
+        self._body_scale = body_scale
