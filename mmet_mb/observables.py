@@ -84,6 +84,7 @@ def scalar_observables(states: States) -> dict[str, np.ndarray]:
     P, Q, normal = (np.broadcast_to(perifocal[:, k], r_com.shape) for k in range(3))
     out["theta"] = np.arctan2(np.einsum("ni,ni->n", r_com, Q), np.einsum("ni,ni->n", r_com, P))
     theta_dot = np.einsum("ni,ni->n", np.cross(r_com, v_com), normal) / out["R"] ** 2
+    out["theta_dot"] = theta_dot
 
     if scene.payloads:
         hub, payload = scene.hub, scene.payloads[0]
@@ -157,4 +158,4 @@ def pose_arrays(states: States) -> dict[str, np.ndarray]:
     return out
 
 
-ANGLES = ("theta", "psi_inertial", "gamma")
+ANGLES = ("theta", "psi_inertial", "gamma", "e")   # unwrapped over the whole run

@@ -218,10 +218,8 @@ class Parameters:
                 raise ParameterError(f"unknown parameter section [{section_name}]; allowed: {', '.join(_SECTIONS)}")
             if not isinstance(values, dict):
                 raise ParameterError(f"[{section_name}] must be a table of parameters")
-            section = getattr(params, section_name)
             for key, value in values.items():
                 set_parameter(params, f"{section_name}.{key}", value, validate_now=False)
-            del section
         validate(params)
         return params
 
@@ -280,6 +278,8 @@ def _coerce(value, current, name: str):
                 raise ValueError
             return bool(value)
         if isinstance(current, int):
+            if isinstance(value, str):
+                value = float(value)           # "1e3" is a valid integer spelling on the command line
             if isinstance(value, bool) or (isinstance(value, float) and not value.is_integer()):
                 raise ValueError
             return int(value)

@@ -58,7 +58,17 @@ UNITS = {
     "gamma": "rad", "L1": "m", "L2": "m", "L_cmd": "m", "tension_max": "N", "stress_max": "Pa",
     "E_kin": "J", "E_grav": "J", "E_elastic": "J", "W_motor": "J", "E_dissipated": "J", "P_motor": "W",
     "H": "kg m^2/s", "r_com": "m", "v_com": "m/s", "body_position": "m", "tether_position": "m",
+    "theta_dot": "rad/s", "e": "rad", "ec": "rad/s", "u_ctrl": "m", "s": "rad/s", "V": "rad^2/s^2",
+    "V_dot": "rad^2/s^3", "reel_rate": "m/s",
 }
+# Families of observables named by body: prefix → unit.
+UNIT_PREFIXES = {"axial_": "m", "torsion_": "rad", "pendular_": "rad", "eps_": "J/kg", "h_": "m^2/s"}
+
+
+def unit_of(name: str) -> str | None:
+    if name in UNITS:
+        return UNITS[name]
+    return next((u for prefix, u in UNIT_PREFIXES.items() if name.startswith(prefix)), None)
 
 
 class Results:
@@ -75,11 +85,11 @@ class Results:
         ds = ds.assign_coords(t=("t", t, {"units": "s"}), t_pose=("t_pose", t_pose, {"units": "s"}))
         for name, values in scalars.items():
             dims = ("t",) if values.ndim == 1 else ("t", "xyz")
-            ds[name] = (dims, values, {"units": UNITS[name]} if name in UNITS else {})
+            ds[name] = (dims, values, {"units": unit_of(name)} if unit_of(name) else {})
         for name, values in poses.items():
             second = {"body_position": "body", "body_quaternion": "body", "tether_position": "tether_point"}[name]
             last = "wxyz" if name == "body_quaternion" else "xyz"
-            ds[name] = (("t_pose", second, last), values, {"units": UNITS[name]} if name in UNITS else {})
+            ds[name] = (("t_pose", second, last), values, {"units": unit_of(name)} if unit_of(name) else {})
         ds.attrs.update(attrs)
         return cls(ds)
 

@@ -29,6 +29,9 @@ def test_kepler_point_mass_follows_the_analytic_orbit():
     H = np.linalg.norm(r["H"].values, axis=1)
     assert np.abs(E - E[0]).max() <= 1e-9 * abs(E[0])
     assert np.abs(H - H[0]).max() <= 1e-9 * H[0]
+    # θ̇ = sqrt(μ p)/r² (Kepler's second law), to 1e-9 relative.
+    p_semi = o.semi_major_axis_m * (1 - o.eccentricity**2)
+    assert np.allclose(r["theta_dot"].values, np.sqrt(o.mu * p_semi) / r["R"].values ** 2, rtol=1e-9)
     # The period: the sample at t = T is back at perigee (R = r_per to 1 m).
     k = int(round(o.period_s / (r.t[1] - r.t[0])))
     assert r["R"].values[k] == pytest.approx(o.perigee_radius_m, abs=1.0)

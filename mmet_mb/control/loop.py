@@ -1,0 +1,227 @@
+"""The spin-up control loop inside the Exudyn simulation (SPEC §5): reference, error, reel, hold.
+
+A :class:`SpinUpController` is a pre-step hook. At each control instant t_k = k·Δt_c (or every step when
+``control.period_s = 0``) it measures the inertial spin angle ψ_in and rate of the tether line
+(hub → payload 1, projected on the orbital plane), forms
+
+    e = ψ_ref(t) − ψ_in,   ec = ψ̇_ref(t) − ψ̇_in,   ψ_ref = ψ_in(0) + ω0·t + ½·κ·(τ/I_nom)·t²,
+
+asks the control law (β-weighted FLC / SkyhookSMC, :class:`~mmet_mb.control.fsmc.HybridFSMC`) for a
+length change ΔL (bounded by ±fraction·L0), and drives the reel towards L0 + ΔL at a rate limited to
+``rate_limit_m_s``, holding that rate until the next instant (zero-order hold). The commanded length is
+set through ``scene.set_length_command`` (builders/tether.py).
+
+:class:`TrackingReference` is the same reference as an observable (``e``, ``ec`` on the results grid),
+installed for every model with a motor so the uncontrolled baseline has a tracking error too.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..errors import ParameterError
+from ..orbit import perifocal_to_eci
+from ..parameters import ControlParams
+from .flc import FuzzyController
+from .fsmc import HybridFSMC
+from .smc import SkyhookSMC
+
+LAW_BETA = {"flc": 1.0, "smc": 0.0}
+
+
+class TrackingReference:
+    """ψ_ref(t) of SPEC §5 from the scene's initial state; also an observable giving e and ec."""
+
+    def __init__(self, scene, kappa: float):
+        p = scene.params
+        self.scene = scene
+        rot = perifocal_to_eci(p.orbit.inclination_rad, p.orbit.raan_rad, p.orbit.arg_perigee_rad)
+        self.P, self.Q, self.normal = rot[:, 0], rot[:, 1], rot[:, 2]
+        states = _initial_states(scene)
+        psi_in, omega0 = self.measure_states(states)
+        self.psi_in0, self.omega0 = float(psi_in[0]), float(omega0[0])
+        self.I_nom = nominal_spin_inertia(states, self.normal)
+        tau = scene.motor.constant_torque_Nm if scene.motor and scene.motor.constant_torque_Nm is not None else 0.0
+        self.spin_acceleration = kappa * tau / self.I_nom   # rad/s²
+
+    def psi_ref(self, t):
+        return self.psi_in0 + self.omega0 * t + 0.5 * self.spin_acceleration * t * t
+
+    def psi_ref_dot(self, t):
+        return self.omega0 + self.spin_acceleration * t
+
+    def measure_states(self, states):
+        """Inertial spin angle (wrapped) and rate of the hub → payload 1 line at the samples of ``states``."""
+        hub, payload = self.scene.hub, self.scene.payloads[0]
+        d = states.body_position(payload) - states.body_position(hub)
+        d_dot = states.body_velocity(payload) - states.body_velocity(hub)
+        return _plane_angle_and_rate(d, d_dot, self.P, self.Q, self.normal)
+
+    def __call__(self, states) -> dict:
+        """Observable: e (wrapped here; unwrapped over the run with the other angles) and ec."""
+        psi_in, rate = self.measure_states(states)
+        e = np.angle(np.exp(1j * (self.psi_ref(states.t) - psi_in)))
+        return {"e": e, "ec": self.psi_ref_dot(states.t) - rate}
+
+
+def _plane_angle_and_rate(d, d_dot, P, Q, normal):
+    d = np.atleast_2d(d)
+    d_dot = np.atleast_2d(d_dot)
+    d_plane = d - (d @ normal)[:, None] * normal
+    d_plane_dot = d_dot - (d_dot @ normal)[:, None] * normal
+    angle = np.arctan2(d_plane @ Q, d_plane @ P)
+    rate = (np.cross(d_plane, d_plane_dot) @ normal) / np.einsum("ni,ni->n", d_plane, d_plane)
+    return angle, rate
+
+
+def _initial_states(scene):
+    from ..observables import States
+    if not scene.assembled:
+        scene.assemble()
+    data = scene.mbs.systemData
+    return States(scene, np.zeros(1), data.GetODE2Coordinates()[None], data.GetODE2Coordinates_t()[None])
+
+
+def nominal_spin_inertia(states, axis) -> float:
+    """Σ m·(distance from the hub axis)² + body spin inertias, kg m² (the first sample of ``states``)."""
+    scene = states.scene
+    hub = states.body_position(scene.hub)[0]
+    total = 0.0
+    for n in scene.nodes:
+        arm = np.cross(states.position[n.name][0] - hub, axis)
+        R = states.rotation[n.name][0]
+        total += n.mass_kg * float(arm @ arm) + float(axis @ R @ n.inertia_local @ R.T @ axis)
+    return total
+
+
+def make_law(control: ControlParams, axial_stiffness_N_m: float) -> HybridFSMC:
+    """The β-weighted law: β = 1 for flc, 0 for smc, control.beta for fsmc."""
+    beta = LAW_BETA.get(control.controller, control.beta)
+    flc = FuzzyController(K_e=control.K_e, K_ec=control.K_ec, K_u=control.K_u)
+    smc = SkyhookSMC(lam=control.smc_lambda, phi=control.smc_phi, K=control.smc_K, c0=control.skyhook_c0,
+                     k_axial=axial_stiffness_N_m, dt=control.period_s or 1.0)
+    return HybridFSMC(flc, smc, beta)
+
+
+class SpinUpController:
+    """Pre-step hook running the control law with zero-order hold; keeps a log of every control instant."""
+
+    LOG_FIELDS = ("t", "e", "ec", "u_ctrl", "s", "V", "V_dot", "L_cmd", "reel_rate")
+
+    def __init__(self, scene, reference: TrackingReference, control: ControlParams):
+        if scene.length_command is None:
+            raise ParameterError(f"control.controller = {control.controller} needs a model with a commanded "
+                                 f"tether length (massless_* or discrete_*), not {scene.model}")
+        p = scene.params
+        self.scene, self.reference, self.control = scene, reference, control
+        self.law = make_law(control, p.tether.axial_stiffness_N_m)
+        self.L0 = p.tether.length_m
+        self.dL_max = control.length_bound_fraction * self.L0
+        self.nodes = {name: scene.node(scene.body(name).node_name) for name in (scene.hub, *scene.payloads)}
+        self.reset()
+
+    def reset(self) -> None:
+        self.next_time = 0.0
+        self.L_hold, self.rate_hold, self.t_hold = self.L0, 0.0, 0.0
+        self.e_prev = 0.0
+        self.log = {k: [] for k in self.LOG_FIELDS}
+
+    # -- checkpointing -------------------------------------------------------------------------------
+    def get_state(self) -> dict:
+        return {"next_time": self.next_time, "hold": (self.L_hold, self.rate_hold, self.t_hold), "e_prev": self.e_prev,
+                "log": {k: list(v) for k, v in self.log.items()}, "law": self.law.get_state()}
+
+    def set_state(self, state: dict) -> None:
+        self.next_time = state["next_time"]
+        self.L_hold, self.rate_hold, self.t_hold = state["hold"]
+        self.e_prev = state["e_prev"]
+        self.log = {k: list(v) for k, v in state["log"].items()}
+        self.law.set_state(state["law"])
+
+    # -- the hook ------------------------------------------------------------------------------------
+    def __call__(self, mbs, t_end_of_step: float) -> None:
+        t = mbs.systemData.GetTime()          # time of the state this step starts from
+        if t + 1e-9 < self.next_time:
+            return
+        period = self.control.period_s
+        self.next_time = (t + period) if period > 0 else t
+        self._control(mbs, t, period if period > 0 else max(t_end_of_step - t, 1e-12))
+
+    def _measure(self, mbs):
+        import exudyn as exu
+        OVT = exu.OutputVariableType
+        scene = self.scene
+
+        def body_state(name):
+            b = scene.body(name)
+            node = self.nodes[name]
+            r = mbs.GetNodeOutput(node.node, OVT.Position)
+            v = mbs.GetNodeOutput(node.node, OVT.Velocity)
+            if node.kind == "rigid" and np.any(b.local_position):
+                R = mbs.GetNodeOutput(node.node, OVT.RotationMatrix).reshape(3, 3)
+                w = mbs.GetNodeOutput(node.node, OVT.AngularVelocity)
+                arm = R @ b.local_position
+                return r + arm, v + np.cross(w, arm)
+            return r, v
+        hub_r, hub_v = body_state(scene.hub)
+        out = []
+        for name in scene.payloads:
+            r, v = body_state(name)
+            out.append((r - hub_r, v - hub_v))
+        return out
+
+    def _control(self, mbs, t: float, dt: float) -> None:
+        ref = self.reference
+        lines = self._measure(mbs)
+        d, d_dot = lines[0]
+        psi_in, rate = _plane_angle_and_rate(d, d_dot, ref.P, ref.Q, ref.normal)
+        # Continuous e: the wrapped error moves by far less than π between control instants.
+        e_wrapped = float(np.angle(np.exp(1j * (ref.psi_ref(t) - psi_in[0]))))
+        e = self.e_prev + math.remainder(e_wrapped - self.e_prev, 2.0 * math.pi)
+        self.e_prev = e
+        ec = float(ref.psi_ref_dot(t) - rate[0])
+        # Radial elastic velocity of the payloads relative to the rigidly spinning frame: the rate of
+        # change of their distance from the hub minus the reel rate.
+        xi_dot = float(np.mean([(dd @ dv) / math.sqrt(dd @ dd) for dd, dv in lines]) - self.rate_hold)
+        self.law.smc.dt = dt                     # V̇ differences s over the actual hold interval
+        u, info = self.law(e, ec, xi_dot)
+        dL_target = min(max(u, -self.dL_max), self.dL_max)
+        L_now = self.L_hold + self.rate_hold * (t - self.t_hold)
+        rate_limit = self.control.rate_limit_m_s
+        rate_cmd = min(max((self.L0 + dL_target - L_now) / dt, -rate_limit), rate_limit)
+        self.L_hold, self.rate_hold, self.t_hold = L_now, rate_cmd, t
+        self.scene.set_length_command(L_now, rate_cmd, t)
+        for key, value in (("t", t), ("e", e), ("ec", ec), ("u_ctrl", dL_target), ("s", info["s"]),
+                           ("V", info["V"]), ("V_dot", info["V_dot"]), ("L_cmd", L_now), ("reel_rate", rate_cmd)):
+            self.log[key].append(value)
+
+    def observable(self, states) -> dict:
+        """Controller signals on the results grid: the values of the last control instant (ZOH)."""
+        t_log = np.asarray(self.log["t"])
+        if t_log.size == 0:
+            return {}
+        k = np.clip(np.searchsorted(t_log, states.t + 1e-9, side="right") - 1, 0, t_log.size - 1)
+        return {name: np.asarray(self.log[name])[k] for name in ("u_ctrl", "s", "V", "V_dot", "reel_rate")}
+
+
+def install(scene) -> None:
+    """Add the tracking reference (every model with a motor and payloads) and the controller (if asked)."""
+    control = scene.params.control
+    if scene.motor is None or not scene.payloads:
+        if control.controller != "none":
+            raise ParameterError(f"control.controller = {control.controller} needs a model with a motor "
+                                 f"and a commanded tether length, not {scene.model}")
+        return
+    reference = TrackingReference(scene, control.kappa)
+    scene.extra_observables.append(reference)
+    scene.control_reference = reference
+    if control.controller == "none":
+        return
+    controller = SpinUpController(scene, reference, control)
+    scene.prestep_hooks.append(controller)
+    scene.extra_observables.append(controller.observable)
+    scene.controller = controller
+    scene.results_attrs["controller"] = control.controller
+    scene.results_attrs["beta"] = LAW_BETA.get(control.controller, control.beta)
