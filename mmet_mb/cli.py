@@ -44,6 +44,8 @@ def cmd_run(args) -> int:
     out = Path(args.out)
     _check_output(out)
     params = _parameters(args)
+    if args.release_at_time is not None or args.release_when is not None:
+        return _cmd_run_release(args, params, out)
     scene = build(args.model, params)
     from .simulation import Checkpoint
     checkpoint_path = Path(args.checkpoint) if args.checkpoint else out.with_suffix(".checkpoint")
@@ -72,6 +74,46 @@ def cmd_run(args) -> int:
     return 130 if status == "interrupted" else 0
 
 
+def _cmd_run_release(args, params, out: Path) -> int:
+    """``run`` with --release-at-time / --release-when: run, cut the tether, free flight (mmet_mb.release)."""
+    import warnings
+    from .release import ReleaseAt, parse_release_when, release_table, simulate_with_release
+    if args.checkpoint_every or args.resume:
+        raise ParameterError("--checkpoint-every / --resume do not combine with a release")
+    if args.release_at_time is not None:
+        release, orbits = ReleaseAt(args.release_at_time), None      # --orbits is not used
+    else:
+        release, orbits = parse_release_when(args.release_when), args.orbits
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        results = simulate_with_release(args.model, params, orbits, release, args.after_orbits,
+                                        progress=False if args.no_progress else None)
+    results.save(out)
+    print(release_table(results))
+    for w in caught:
+        print(f"mmet-mb: warning: {w.message}", file=sys.stderr)
+    attrs = results.ds.attrs
+    print(f"{args.model}: released at t = {attrs['release_time_s']:.6g} s (Tn = {attrs['release_orbits']:.6g}), "
+          f"free flight to Tn = {results.orbits[-1]:.6g} (step {attrs['after_step_s']:.4g} s, {attrs['status']}) → {out}")
+    if args.figures:
+        from .figures import write_figures
+        paths = write_figures(results, args.figures)          # includes the post-release orbits
+        print(f"{len(paths)} figures → {args.figures}")
+    return 130 if attrs["status"] == "interrupted" else 0
+
+
+def _after_orbits(text: str) -> float | str:
+    if text == "longest":
+        return text
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--after-orbits {text!r} is not a number or 'longest'") from None
+    if not 0 < value <= 1e5:
+        raise argparse.ArgumentTypeError(f"--after-orbits {value:g} is outside the allowed range (0, 1e5]")
+    return value
+
+
 def cmd_figures(args) -> int:
     from .figures import write_figures
     from .results import Results
@@ -90,6 +132,29 @@ def cmd_view(args) -> int:
 def cmd_live(args) -> int:
     from viewer.app import main_live
     return main_live(args.model, _parameters(args), orbits=args.orbits, host=args.host, port=args.port) or 0
+
+
+def cmd_sweep(args) -> int:
+    from .sweep import load_sweep, run_sweep, summary_lines
+    spec = load_sweep(args.sweep_file)
+    if args.dask and args.workers is not None:
+        raise ParameterError("--workers sets the local pool's size; a Dask cluster has its own workers")
+    out = Path(args.out) if args.out else Path(spec.name)
+    outcome = run_sweep(spec, out, backend="dask" if args.dask else "local", address=args.dask,
+                        workers=args.workers, progress=False if args.no_progress else None)
+    for line in summary_lines(outcome):
+        print(line)
+    return 1 if len(outcome.failed) else 0          # some cases failed (each is listed above)
+
+
+def _workers(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--workers {text!r} is not a whole number") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"--workers {value} must be at least 1")
+    return value
 
 
 def _orbits(text: str) -> float:
@@ -124,6 +189,18 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--checkpoint-every", type=float, metavar="ORBITS", help="write restartable state every ORBITS")
     run.add_argument("--checkpoint", metavar="FILE", help="checkpoint file (default: OUT with suffix .checkpoint)")
     run.add_argument("--resume", action="store_true", help="continue from the checkpoint file")
+    release = run.add_mutually_exclusive_group()
+    release.add_argument("--release-at-time", type=float, metavar="T",
+                         help="cut the tether at time T (s; --orbits is then not used) and follow the free bodies")
+    release.add_argument("--release-when", metavar="CONDITION",
+                         help='cut at the first moment CONDITION holds, searching up to --orbits, e.g. '
+                              '"psi=0,theta=-0.2:0.2": psi of payload 1 crosses 0 mod 2pi with the true anomaly '
+                              'mod 2pi in [-0.2, 0.2] rad; optional payload=2, not_before=SECONDS, '
+                              'pick=first|nearest (nearest: the crossing of the window pass nearest its centre); '
+                              'rad and s, pi allowed (theta=-pi/4:pi/4)')
+    run.add_argument("--after-orbits", type=_after_orbits, default=1.0, metavar="TN",
+                     help="free flight after the release, in orbital periods, or 'longest' "
+                          "(one period of the longest new orbit; default 1)")
     run.set_defaults(func=cmd_run)
 
     fig = sub.add_parser("figures", help="write the thesis figures of a results file as PNGs")
@@ -144,6 +221,14 @@ def build_parser() -> argparse.ArgumentParser:
     scene_options(live)
     server_options(live)
     live.set_defaults(func=cmd_live)
+
+    sweep = sub.add_parser("sweep", help="run a parameter sweep (local processes, or a Dask cluster)")
+    sweep.add_argument("sweep_file", metavar="SWEEP.toml", help="sweep file: [sweep], [base], [grid] or [[cases]]")
+    sweep.add_argument("--out", metavar="DIR", help="output folder (default: the sweep's name)")
+    sweep.add_argument("--workers", type=_workers, metavar="N", help="local worker processes (default: all cores)")
+    sweep.add_argument("--dask", metavar="tcp://HOST:PORT", help="run on the Dask cluster at this scheduler address")
+    sweep.add_argument("--no-progress", action="store_true", help="no progress bar")
+    sweep.set_defaults(func=cmd_sweep)
     return parser
 
 

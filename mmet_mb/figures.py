@@ -213,6 +213,9 @@ def write_figures(results: Results, out_dir: str | Path) -> list[Path]:
             path = plot(results, (q,), out / f"{stem}_{q}.png")
             if path:
                 written.append(path)
+    if "release_time_s" in results.ds.attrs:
+        from .release import plot_release_orbits
+        written.append(Path(plot_release_orbits(results, out / f"release_orbits_{stem}.png")))
     if results.model == "rigid_mmet":
         from .tether_potential import plot_potential_comparison
         for number, path in zip(("3_47", "3_48"), plot_potential_comparison(out)):

@@ -37,6 +37,10 @@ class States:
                 self.rotation[node.name] = np.broadcast_to(np.eye(3), (len(t), 3, 3))
                 self.omega_local[node.name] = np.zeros((len(t), 3))
 
+    def velocity_matrix(self) -> np.ndarray:
+        """All nodes' velocities and angular velocities side by side, (n, 6·nodes) (for finiteness checks)."""
+        return np.concatenate([np.hstack([self.velocity[k], self.omega_local[k]]) for k in self.velocity], axis=1)
+
     def omega_global(self, node_name: str) -> np.ndarray:
         return np.einsum("nij,nj->ni", self.rotation[node_name], self.omega_local[node_name])
 

@@ -90,6 +90,18 @@ class Scene:
     # Elastic energies a builder adds: fn(states) -> (n,) J; summed into E_elastic.
     elastic_energy_terms: list[Callable] = field(default_factory=list)
     bearing: dict | None = None
+    # Stop the run when any body goes below the Earth's surface (off for free flight after a release,
+    # where a payload's impact is an outcome that release.py reports, not a failure).
+    stop_below_surface: bool = True
+    # Spin-up control (control/loop.py): the tracking reference and, when running, the controller.
+    control_reference: object | None = None
+    controller: object | None = None
+    # Commanded unstretched tether length (flexible models): see builders/tether.py, LengthCommand.
+    length_command: object | None = None
+    # Extra attributes a builder's observables put into the results (e.g. stress_warning).
+    results_attrs: dict = field(default_factory=dict)
+    # True: Exudyn sensors store a value at every step (a builder integrates them per chunk).
+    sensors_every_step: bool = False
     assembled: bool = False
 
     def node(self, name: str) -> NodeRecord:
@@ -103,6 +115,17 @@ class Scene:
             if b.name == name:
                 return b
         raise KeyError(name)
+
+    def set_length_command(self, L_m: float, rate_m_s: float = 0.0, t_s: float | None = None) -> None:
+        """Set the commanded unstretched sub-span length L(t) = L_m + rate_m_s·(t − t_s), m (from a pre-step hook).
+
+        ``t_s`` defaults to the time of the state the current pre-step hook sees. Only models with an
+        elastic tether have a length command (see mmet_mb/builders/tether.py).
+        """
+        if self.length_command is None:
+            from .errors import ParameterError
+            raise ParameterError(f"model {self.model} has no commanded tether length")
+        self.length_command.set(L_m, rate_m_s, t_s)
 
     @property
     def total_mass_kg(self) -> float:

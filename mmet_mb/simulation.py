@@ -53,7 +53,7 @@ class TimeGrid:
 
 def plan_time_grid(scene: Scene, orbits: float, max_step_s: float | None = None) -> TimeGrid:
     p = scene.params
-    if not (isinstance(orbits, (int, float)) and math.isfinite(orbits) and 0 < orbits <= 1e5):
+    if isinstance(orbits, bool) or not (isinstance(orbits, (int, float)) and math.isfinite(orbits) and 0 < orbits <= 1e5):
         raise ParameterError(f"orbits = {orbits!r} is outside the allowed range (0, 1e5]")
     T = p.orbit.period_s
     end = time_of_orbits(orbits, T)
@@ -114,14 +114,19 @@ class _Recorder:
         return True
 
 
-def _divergence(scene: Scene, t, q, q_t, obs) -> str | None:
+def _divergence(scene: Scene, states: States) -> str | None:
     """A one-line reason when the samples are not physical, else None."""
-    finite = np.isfinite(q).all(axis=1) & np.isfinite(q_t).all(axis=1)
+    t = states.t
+    radii = np.stack([np.linalg.norm(states.position[n.name], axis=1) for n in scene.nodes], axis=1)
+    finite = np.isfinite(radii).all(axis=1) & np.isfinite(states.velocity_matrix()).all(axis=1)
     if not finite.all():
         return f"non-finite state at t = {t[np.argmin(finite)]:.6g} s"
-    below = obs["R"] < scene.params.orbit.earth_radius_m
-    if below.any():
-        return f"the centre of mass fell below the Earth's surface at t = {t[np.argmax(below)]:.6g} s"
+    if scene.stop_below_surface:
+        below = radii.min(axis=1) < scene.params.orbit.earth_radius_m
+        if below.any():
+            k = int(np.argmax(below))
+            name = scene.nodes[int(np.argmin(radii[k]))].name
+            return f"{name} went below the Earth's surface at t = {t[k]:.6g} s"
     return None
 
 
@@ -175,11 +180,12 @@ def simulate(scene: Scene, orbits: float = 4.01, *, max_step_s: float | None = N
             rows = slice(1, None) if k0 else slice(0, None)
             t = times[k0:k1 + 1][rows]
             q, q_t = recorder.q[rows], recorder.q_t[rows]
-            obs = scalar_observables(States(scene, t, q, q_t))
-            why = _divergence(scene, t, q, q_t, obs)
+            states = States(scene, t, q, q_t)
+            why = _divergence(scene, states)
             if why:
                 status, reason = "diverged", why
                 break
+            obs = scalar_observables(states)
             index = np.arange(k0, k1 + 1)[rows]
             pose_rows = (index % grid.pose_every == 0) | (index == len(times) - 1)
             poses = pose_arrays(States(scene, t[pose_rows], q[pose_rows], q_t[pose_rows])) if pose_rows.any() else {}
@@ -273,7 +279,9 @@ def _assemble_results(scene, grid, run: "_RunState", status, reason) -> Results:
             scalars[name] = np.unwrap(scalars[name])
     if "psi_inertial" in scalars:
         scalars["psi"] = scalars["psi_inertial"] - scalars["theta"]
-    if "P_motor" in scalars and len(t) > 2:
+    if "W_motor" in scalars:   # a builder integrated the motor work at every step itself
+        pass
+    elif "P_motor" in scalars and len(t) > 2:
         scalars["W_motor"] = cumulative_simpson(scalars["P_motor"], x=t, initial=0.0)
     elif "P_motor" in scalars:
         scalars["W_motor"] = np.zeros_like(scalars["P_motor"])
