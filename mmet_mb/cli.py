@@ -20,6 +20,12 @@ def _parameters(args):
         if not sep:
             raise ParameterError(f"--set {item!r} must look like section.key=value")
         set_parameter(params, key.strip(), value.strip())
+    if getattr(args, "controller", None):
+        set_parameter(params, "control.controller", args.controller)
+    if getattr(args, "beta", None) is not None:
+        if params.control.controller != "fsmc":
+            raise ParameterError("--beta weights the hybrid controller: use it with --controller fsmc")
+        set_parameter(params, "control.beta", args.beta)
     return params
 
 
@@ -180,6 +186,9 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--orbits", type=_orbits, default=4.01, help="simulated time in orbits Tn (default 4.01)")
         p.add_argument("--params", help="parameter file (TOML)")
         p.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE", help="override one parameter")
+        p.add_argument("--controller", choices=("none", "flc", "smc", "fsmc"),
+                       help="spin-up controller (elastic-tether models): flc (β = 1), smc (β = 0), fsmc")
+        p.add_argument("--beta", type=float, help="FSMC weight β in [0, 1] (with --controller fsmc)")
 
     run = sub.add_parser("run", help="simulate a model and write a results file")
     scene_options(run)

@@ -168,7 +168,16 @@ class SolverParams:
 
 @dataclass
 class ControlParams:
-    """Spin-up tracking by tether length (SPEC §5, thesis ch. 8–9). Gains are project defaults."""
+    """Spin-up tracking by tether length (SPEC §5, thesis ch. 8–9).
+
+    The gains are project defaults, tuned on the default ``discrete_flexible`` scenario over Tn = 1 and
+    4.01 (BENCHMARKS.md, "Controller tuning"). The first settings, K_e = 10 /rad and K_ec = 1000 s/rad,
+    made the FLC chase the gravity-gradient ripple of ψ̇ (about ±3e-4 rad/s at twice the spin rate).
+    It then drove the reel bang-bang at its rate limit and tracked worse than no control. K_ec = 20 s/rad
+    fixes that, and K_e = 5 /rad gives a tracking time constant of a few hundred seconds. With
+    Φ = 5e-4 rad/s the SMC boundary layer was no wider than that same ripple; Φ = 2e-3 rad/s keeps the
+    ripple inside the layer, and λ = 0.01 /s sets the sliding time constant at 100 s.
+    """
 
     controller: str = _p("none", "", choices=("none", "flc", "smc", "fsmc"),
                          doc="none: fixed length; flc: β = 1; smc: β = 0; fsmc: the weight beta")
@@ -177,11 +186,13 @@ class ControlParams:
     rate_limit_m_s: float = _p(10.0, "m/s", 0, None, low_open=True, doc="reel rate limit |dL_cmd/dt|")
     length_bound_fraction: float = _p(0.05, "1", 0, 0.9, doc="|ΔL| ≤ fraction · L0")
     kappa: float = _p(1.02, "1", 0, None, doc="reference spin-up factor over the nominal τ/I_nom")
-    K_e: float = _p(10.0, "1/rad", 0, None, low_open=True, doc="FLC error gain onto the normalised universe")
-    K_ec: float = _p(1000.0, "s/rad", 0, None, low_open=True, doc="FLC change-in-error gain")
+    reference_offset_rad: float = _p(0.0, "rad", -3, 3,
+                                     doc="ψ_ref(0) − ψ_in(0): start ahead of (> 0) or behind the reference")
+    K_e: float = _p(5.0, "1/rad", 0, None, low_open=True, doc="FLC error gain onto the normalised universe")
+    K_ec: float = _p(20.0, "s/rad", 0, None, low_open=True, doc="FLC change-in-error gain")
     K_u: float = _p(2500.0, "m", 0, None, low_open=True, doc="FLC output scale to ΔL")
     smc_lambda: float = _p(0.01, "1/s", 0, None, low_open=True, doc="sliding surface slope λ")
-    smc_phi: float = _p(5e-4, "rad/s", 0, None, low_open=True, doc="boundary layer Φ")
+    smc_phi: float = _p(2e-3, "rad/s", 0, None, low_open=True, doc="boundary layer Φ")
     smc_K: float = _p(2500.0, "m", 0, None, doc="switching gain K")
     skyhook_c0: float = _p(365.0, "N s/m", 0, None, doc="skyhook damping coefficient c0")
 

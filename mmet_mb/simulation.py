@@ -149,7 +149,7 @@ def simulate(scene: Scene, orbits: float = 4.01, *, max_step_s: float | None = N
     Raises :class:`SimulationDiverged` (carrying the partial results) if the states become unphysical.
     A KeyboardInterrupt stops cleanly and returns the partial results (``attrs['interrupted'] = 1``).
     """
-    if not scene.assembled:
+    if not scene.assembled or not scene.mbs.systemIsConsistent:   # e.g. the user added items
         scene.assemble()
     grid = plan_time_grid(scene, orbits, max_step_s)
     mbs = scene.mbs

@@ -34,14 +34,14 @@ LAW_BETA = {"flc": 1.0, "smc": 0.0}
 class TrackingReference:
     """ψ_ref(t) of SPEC §5 from the scene's initial state; also an observable giving e and ec."""
 
-    def __init__(self, scene, kappa: float):
+    def __init__(self, scene, kappa: float, offset_rad: float = 0.0):
         p = scene.params
         self.scene = scene
         rot = perifocal_to_eci(p.orbit.inclination_rad, p.orbit.raan_rad, p.orbit.arg_perigee_rad)
         self.P, self.Q, self.normal = rot[:, 0], rot[:, 1], rot[:, 2]
         states = _initial_states(scene)
         psi_in, omega0 = self.measure_states(states)
-        self.psi_in0, self.omega0 = float(psi_in[0]), float(omega0[0])
+        self.psi_in0, self.omega0 = float(psi_in[0]) + offset_rad, float(omega0[0])
         self.I_nom = nominal_spin_inertia(states, self.normal)
         tau = scene.motor.constant_torque_Nm if scene.motor and scene.motor.constant_torque_Nm is not None else 0.0
         self.spin_acceleration = kappa * tau / self.I_nom   # rad/s²
@@ -74,6 +74,12 @@ def _plane_angle_and_rate(d, d_dot, P, Q, normal):
     angle = np.arctan2(d_plane @ Q, d_plane @ P)
     rate = (np.cross(d_plane, d_plane_dot) @ normal) / np.einsum("ni,ni->n", d_plane, d_plane)
     return angle, rate
+
+
+def _triple(a, b, c) -> float:
+    """(a × b)·c for 3-vectors, written out: np.cross costs ~10 µs a call in a per-step hook."""
+    return float((a[1] * b[2] - a[2] * b[1]) * c[0] + (a[2] * b[0] - a[0] * b[2]) * c[1]
+                 + (a[0] * b[1] - a[1] * b[0]) * c[2])
 
 
 def _initial_states(scene):
@@ -119,13 +125,16 @@ class SpinUpController:
         self.law = make_law(control, p.tether.axial_stiffness_N_m)
         self.L0 = p.tether.length_m
         self.dL_max = control.length_bound_fraction * self.L0
-        self.nodes = {name: scene.node(scene.body(name).node_name) for name in (scene.hub, *scene.payloads)}
+        if not scene.assembled:
+            scene.assemble()
+        self.hub_probe = self._probe(scene.hub)
+        self.payload_probes = [self._probe(name) for name in scene.payloads]
         self.reset()
 
     def reset(self) -> None:
         self.next_time = 0.0
         self.L_hold, self.rate_hold, self.t_hold = self.L0, 0.0, 0.0
-        self.e_prev = 0.0
+        self.e_prev = self.control.reference_offset_rad      # the error at t = 0, by definition
         self.log = {k: [] for k in self.LOG_FIELDS}
 
     # -- checkpointing -------------------------------------------------------------------------------
@@ -142,49 +151,60 @@ class SpinUpController:
 
     # -- the hook ------------------------------------------------------------------------------------
     def __call__(self, mbs, t_end_of_step: float) -> None:
-        t = mbs.systemData.GetTime()          # time of the state this step starts from
+        # Exudyn passes the END time of the coming step; the state is still at its start, which the
+        # length command tracks (its hook runs first: it was registered by the builder).
+        t = self.scene.length_command.state_time
         if t + 1e-9 < self.next_time:
             return
         period = self.control.period_s
-        self.next_time = (t + period) if period > 0 else t
+        # Control instants on the grid k·Δt_c: the first step at or after each (jitter ≤ one step).
+        self.next_time = (math.floor(t / period + 1e-9) + 1) * period if period > 0 else t
         self._control(mbs, t, period if period > 0 else max(t_end_of_step - t, 1e-12))
 
     def _measure(self, mbs):
-        import exudyn as exu
-        OVT = exu.OutputVariableType
-        scene = self.scene
+        """(d, ḋ) from the hub to each payload, from the raw coordinates (cheaper than node outputs)."""
+        data = mbs.systemData
+        q, q_t = data.GetODE2Coordinates(), data.GetODE2Coordinates_t()
+        hub_r, hub_v = self._point(self.hub_probe, q, q_t)
+        lines = []
+        for probe in self.payload_probes:
+            r, v = self._point(probe, q, q_t)
+            lines.append((r - hub_r, v - hub_v))
+        return lines
 
-        def body_state(name):
-            b = scene.body(name)
-            node = self.nodes[name]
-            r = mbs.GetNodeOutput(node.node, OVT.Position)
-            v = mbs.GetNodeOutput(node.node, OVT.Velocity)
-            if node.kind == "rigid" and np.any(b.local_position):
-                R = mbs.GetNodeOutput(node.node, OVT.RotationMatrix).reshape(3, 3)
-                w = mbs.GetNodeOutput(node.node, OVT.AngularVelocity)
-                arm = R @ b.local_position
-                return r + arm, v + np.cross(w, arm)
-            return r, v
-        hub_r, hub_v = body_state(scene.hub)
-        out = []
-        for name in scene.payloads:
-            r, v = body_state(name)
-            out.append((r - hub_r, v - hub_v))
-        return out
+    def _probe(self, body_name: str):
+        """What reading a body's centre needs: its node's coordinate indices and reference, and the offset."""
+        b = self.scene.body(body_name)
+        node = self.scene.node(b.node_name)
+        return node.ode2_index[:3], node.reference[:3], node.ode2_index[3:6], node.reference[3:6], b.local_position
+
+    @staticmethod
+    def _point(probe, q, q_t):
+        idx, ref, rot_idx, rot_ref, local = probe
+        r, v = ref + q[idx], q_t[idx]
+        if local.any():        # a body off its node's centre (rigid models): add the lever arm
+            from ..observables import rotation_matrices
+            R = rotation_matrices((rot_ref + q[rot_idx])[None])[0]
+            arm = R @ local
+            r, v = r + arm, v + R @ np.cross(q_t[rot_idx], local)
+        return r, v
 
     def _control(self, mbs, t: float, dt: float) -> None:
         ref = self.reference
         lines = self._measure(mbs)
         d, d_dot = lines[0]
-        psi_in, rate = _plane_angle_and_rate(d, d_dot, ref.P, ref.Q, ref.normal)
+        d_plane = d - (d @ ref.normal) * ref.normal
+        d_plane_dot = d_dot - (d_dot @ ref.normal) * ref.normal
+        psi_in = math.atan2(d_plane @ ref.Q, d_plane @ ref.P)
+        rate = _triple(d_plane, d_plane_dot, ref.normal) / float(d_plane @ d_plane)
         # Continuous e: the wrapped error moves by far less than π between control instants.
-        e_wrapped = float(np.angle(np.exp(1j * (ref.psi_ref(t) - psi_in[0]))))
-        e = self.e_prev + math.remainder(e_wrapped - self.e_prev, 2.0 * math.pi)
+        e = self.e_prev + math.remainder(ref.psi_ref(t) - psi_in - self.e_prev, 2.0 * math.pi)
         self.e_prev = e
-        ec = float(ref.psi_ref_dot(t) - rate[0])
-        # Radial elastic velocity of the payloads relative to the rigidly spinning frame: the rate of
-        # change of their distance from the hub minus the reel rate.
-        xi_dot = float(np.mean([(dd @ dv) / math.sqrt(dd @ dd) for dd, dv in lines]) - self.rate_hold)
+        ec = ref.psi_ref_dot(t) - rate
+        # Radial velocity of the payloads relative to the rigidly spinning frame (in which they sit at a
+        # fixed distance from the hub): d|d|/dt. Not minus the reel rate: the reel's own motion would
+        # then feed back positively into the skyhook term.
+        xi_dot = sum(float(dd @ dv) / math.sqrt(float(dd @ dd)) for dd, dv in lines) / len(lines)
         self.law.smc.dt = dt                     # V̇ differences s over the actual hold interval
         u, info = self.law(e, ec, xi_dot)
         dL_target = min(max(u, -self.dL_max), self.dL_max)
@@ -193,9 +213,10 @@ class SpinUpController:
         rate_cmd = min(max((self.L0 + dL_target - L_now) / dt, -rate_limit), rate_limit)
         self.L_hold, self.rate_hold, self.t_hold = L_now, rate_cmd, t
         self.scene.set_length_command(L_now, rate_cmd, t)
+        log = self.log
         for key, value in (("t", t), ("e", e), ("ec", ec), ("u_ctrl", dL_target), ("s", info["s"]),
                            ("V", info["V"]), ("V_dot", info["V_dot"]), ("L_cmd", L_now), ("reel_rate", rate_cmd)):
-            self.log[key].append(value)
+            log[key].append(value)
 
     def observable(self, states) -> dict:
         """Controller signals on the results grid: the values of the last control instant (ZOH)."""
@@ -214,7 +235,7 @@ def install(scene) -> None:
             raise ParameterError(f"control.controller = {control.controller} needs a model with a motor "
                                  f"and a commanded tether length, not {scene.model}")
         return
-    reference = TrackingReference(scene, control.kappa)
+    reference = TrackingReference(scene, control.kappa, control.reference_offset_rad)
     scene.extra_observables.append(reference)
     scene.control_reference = reference
     if control.controller == "none":

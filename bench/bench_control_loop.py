@@ -1,0 +1,60 @@
+"""Overhead of the spin-up controllers on a discrete_flexible run, against the uncontrolled run.
+
+Runs alternate (none, flc, fsmc, smc, none, ...) so machine noise hits all alike; medians of
+``--repeats``. Also times one control instant (measurement + law + reel) in isolation.
+
+    python bench/bench_control_loop.py [--orbits 4.01] [--repeats 3]
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+from mmet_mb import Parameters, build, simulate
+
+CONTROLLERS = ("none", "flc", "fsmc", "smc")
+
+
+def run_once(controller: str, orbits: float) -> float:
+    p = Parameters()
+    p.control.controller = controller
+    scene = build("discrete_flexible", p)
+    t0 = time.perf_counter()
+    simulate(scene, orbits, progress=False)
+    return time.perf_counter() - t0
+
+
+def control_instant_us(controller: str, n: int = 2000) -> float:
+    p = Parameters()
+    p.control.controller = controller
+    scene = build("discrete_flexible", p)
+    hook = scene.controller
+    t0 = time.perf_counter()
+    for k in range(n):
+        hook._control(scene.mbs, float(k), 1.0)
+    return (time.perf_counter() - t0) / n * 1e6
+
+
+def main(orbits: float = 4.01, repeats: int = 3) -> None:
+    walls = {c: [] for c in CONTROLLERS}
+    for _ in range(repeats):
+        for c in CONTROLLERS:
+            walls[c].append(run_once(c, orbits))
+    base = statistics.median(walls["none"])
+    print(f"discrete_flexible, Tn = {orbits}, median of {repeats}")
+    print("| controller | wall [s] | overhead vs none | one control instant [µs] |")
+    print("|---|---|---|---|")
+    for c in CONTROLLERS:
+        wall = statistics.median(walls[c])
+        instant = "–" if c == "none" else f"{control_instant_us(c):.1f}"
+        print(f"| {c} | {wall:.2f} | {100 * (wall / base - 1):+.1f} % | {instant} |")
+
+
+if __name__ == "__main__":
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--orbits", type=float, default=4.01)
+    parser.add_argument("--repeats", type=int, default=3)
+    args = parser.parse_args()
+    main(args.orbits, args.repeats)

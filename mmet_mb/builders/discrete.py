@@ -1,0 +1,46 @@
+"""The discretised MMET models of thesis ch. 5–7: N mass points per sub-span, chained by spring-dampers.
+
+Masses (SPEC §2, :func:`mmet_mb.discretisation.lump_subspan`): N points per sub-span (default 5,
+``discretisation.points_per_subspan``, or the fractional positions ``discretisation.positions``);
+each interior point carries the tube between the midpoints to its neighbours and the two end pieces go
+to the rotor (at the rim) and to the payload (at its centre), so the total mass is exact. Points are
+named m1 … mN on sub-span 1 (hub outwards) and m{N+1} … m{2N} on sub-span 2. Chain per sub-span:
+rotor rim → m1 → … → mN → payload inner face; segment i has stiffness EA/ℓ_i and unstretched length
+f_i·L_cmd(t).
+
+* ``discrete_axial`` (ch. 5): axial spring-dampers; every mass point and payload slides along the arm
+  axis only (points are mass points; the line is held straight).
+* ``discrete_axial_torsional`` (ch. 6): plus torsional spring-dampers G·J/ℓ between neighbours (the
+  points become tube-piece rigid bodies: axial inertia ½m(r_o² + r_i²)).
+* ``discrete_flexible`` (ch. 7): plus free 3D motion of every mass point; pendular spring-dampers are
+  the root clamp k_root on the first segment, then E·I/ℓ between neighbouring segments.
+
+Realisation, length command and observables: :mod:`mmet_mb.builders.tether`.
+"""
+
+from __future__ import annotations
+
+from ..parameters import Parameters
+from ..scene import Scene
+from .tether import Freedoms, build_tethered_mmet
+
+
+def discrete_axial(p: Parameters, torque_function=None, length_command=None) -> Scene:
+    """Discretised axial tether (thesis ch. 5): mass points sliding along the arm axis, axial springs."""
+    return build_tethered_mmet("discrete_axial", discrete_axial.__doc__, p,
+                               Freedoms(discrete=True, torsion=False, pendular=False),
+                               torque_function=torque_function, length_command=length_command)
+
+
+def discrete_axial_torsional(p: Parameters, torque_function=None, length_command=None) -> Scene:
+    """Discretised axial-torsional tether (thesis ch. 6): plus each body's twist about the tether axis."""
+    return build_tethered_mmet("discrete_axial_torsional", discrete_axial_torsional.__doc__, p,
+                               Freedoms(discrete=True, torsion=True, pendular=False),
+                               torque_function=torque_function, length_command=length_command)
+
+
+def discrete_flexible(p: Parameters, torque_function=None, length_command=None) -> Scene:
+    """Discretised flexible tether (thesis ch. 7): plus free 3D motion of every mass point, pendular springs."""
+    return build_tethered_mmet("discrete_flexible", discrete_flexible.__doc__, p,
+                               Freedoms(discrete=True, torsion=True, pendular=True),
+                               torque_function=torque_function, length_command=length_command)
