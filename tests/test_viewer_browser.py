@@ -2,8 +2,9 @@
 
 Checks the acceptance criteria of issue 5: the page loads with no request leaving 127.0.0.1 and no
 page error; the GUI labels and the uPlot charts are there; the 3D canvas is not blank (Earth blue
-and orbit yellow pixels); pressing "Playing" moves the time read-out and the picture. The last test
-also writes the README screenshot, docs/viewer_screenshot.png, through the same page.
+and orbit yellow pixels); pressing "Playing" moves the time read-out and the picture. The play test
+also writes the README screenshot, docs/viewer_screenshot.png, through the same page. A release run
+(issue 7) shows its new payload orbits only past the cut, with no page error from the cut tether.
 
 Never `playwright install`: the browser is /usr/bin/chromium (see shared/notes/viser-findings.md).
 """
@@ -21,7 +22,7 @@ import pytest
 from viewer.app import ResultsViewer
 from viewer.live import LiveViewer
 from viewer_support import (BrowserSession, canvas_stats, capture_viewer_screenshot, chunks_from_dataset,
-                            make_results_dataset, static_part, write_results_file)
+                            colour_fractions, make_results_dataset, static_part, write_results_file)
 
 pytestmark = [pytest.mark.browser, pytest.mark.timeout(180)]
 
@@ -143,3 +144,35 @@ def test_closing_the_browser_does_not_disturb_a_live_run(tmp_path):
         assert live.timeline.t_range()[1] == pytest.approx(ds["t_pose"].values[-1])
     finally:
         live.close()
+
+
+def test_release_run_draws_the_new_orbits_after_the_cut(tmp_path):
+    """A release run (dumbbell_mmet cut at t = 2000 s): before the cut no new-orbit colour is on the
+    canvas; scrubbed past it the payload orbits appear, the read-out says "released at", and the
+    hidden (NaN) tether causes no page error."""
+    mmet_mb = pytest.importorskip("mmet_mb")
+    from mmet_mb.release import ReleaseAt, simulate_with_release
+    from viewer.scene import RELEASE_ORBIT_COLOURS
+    path = simulate_with_release("dumbbell_mmet", mmet_mb.Parameters(), release=ReleaseAt(2000.0),
+                                 after_orbits=0.3).save(tmp_path / "release.nc")
+    colours = [RELEASE_ORBIT_COLOURS["payload1"], RELEASE_ORBIT_COLOURS["payload2"]]
+    viewer = ResultsViewer(path, port=0)
+    browser = BrowserSession(tmp_path / "profile")
+    try:
+        browser.open_viewer(viewer.port)
+        page = browser.page
+        viewer.player.gui_time.value = 1000.0
+        page.wait_for_timeout(1000)
+        before = colour_fractions(page, colours)
+        assert "released at" not in page.evaluate("document.body.innerText")
+        viewer.player.gui_time.value = 2600.0
+        page.get_by_text("released at").first.wait_for(timeout=10_000)
+        page.wait_for_timeout(1000)
+        after = colour_fractions(page, colours)
+        assert max(before) < 5e-5, before        # measured ≤ 2e-6 (antialiased edges of other lines)
+        assert min(after) > 5e-4, after          # 2 px lines through the view: measured 1.6e-3 and up
+        assert browser.page_errors == [] and browser.blocked == []
+        assert viewer.player.render_errors == 0
+    finally:
+        browser.close()
+        viewer.close()

@@ -3,7 +3,9 @@ its scene nodes and GUI elements, playback stepping, live streaming and the erro
 
 Truths used: the synthetic run of tests/viewer_support.py (analytic Kepler orbit of SPEC §1,
 rigidly spinning tether, exact body positions on a 4x finer pose grid) and SPEC §1's orbit
-numbers (r_apo = 1.0335e7 m for rp = 6.89e6 m, e = 0.2).
+numbers (r_apo = 1.0335e7 m for rp = 6.89e6 m, e = 0.2). Release runs (issue 7): a real
+dumbbell_mmet release, checked against the conic equation of its stored elements and against
+the analytic Kepler motion from them (mmet_mb.orbit.kepler_state_at).
 """
 
 from __future__ import annotations
@@ -342,3 +344,197 @@ def test_live_viewer_as_simulate_callback():
             time.sleep(0.05)
         assert live.player.frames_rendered >= 1 and live.player.render_errors == 0
         assert node(live, "/world/mmet/payload1") is not None
+
+
+# --- release runs (issue 7: "after the release the payloads keep moving and their new osculating
+# orbits are drawn") --------------------------------------------------------------------------------
+
+RELEASE_BODIES = ("payload1", "payload2", "facility")
+
+
+@pytest.fixture(scope="module")
+def release_file(tmp_path_factory):
+    """A real release run: dumbbell_mmet cut at t = 2000 s (ψ ≈ 1.6 rad, tether near the local
+    horizontal), then 0.3 orbit of free flight (~0.3 s to simulate)."""
+    mmet_mb = pytest.importorskip("mmet_mb")
+    from mmet_mb.release import ReleaseAt, simulate_with_release
+    results = simulate_with_release("dumbbell_mmet", mmet_mb.Parameters(), release=ReleaseAt(2000.0),
+                                    after_orbits=0.3)
+    return results.save(tmp_path_factory.mktemp("release") / "release.nc")
+
+
+@pytest.fixture
+def release_viewer(release_file):
+    v = ResultsViewer(release_file, port=0, start=False)
+    yield v
+    v.close()
+
+
+def scrub(v, t: float) -> None:
+    """What dragging the time slider does, then one frame of the render loop."""
+    v.player.gui_time.value = t
+    v.player.step(0.0)
+
+
+def test_release_orbits_appear_after_the_cut_and_the_tether_hides(release_viewer):
+    v = release_viewer
+    t_release = v.timeline.geometry.release.time_s
+    assert t_release == 2000.0
+    orbits = [node(v, f"/world/release/orbit_{b}") for b in RELEASE_BODIES]
+    tether = node(v, "/world/mmet/tether")
+    for t, released in ((t_release - 500.0, False), (t_release, False), (t_release + 1.0, True),
+                        (t_release + 1500.0, True), (t_release - 100.0, False)):   # the last: scrubbing back
+        scrub(v, t)
+        assert [o.visible for o in orbits] == [released] * 3, t
+        assert tether.visible is not released, t
+        assert node(v, "/world/orbit").visible is not released, t   # the CoM's orbit gives way to the new ones
+        assert np.all(np.isfinite(tether.points)), t                  # NaN never reaches the browser
+        readout = v.player.gui_readout.content.replace("**", "")      # as the page shows the markdown
+        assert ("released at t = 2,000.0 s" in readout) is released, readout
+        assert ("release at t = 2,000.0 s" in readout) is not released, readout
+        if released:
+            assert "payload1 (orange): r_per 7,006 km, r_apo 9,969 km" in readout
+            assert "nan" not in readout and "dψ/dt" not in readout     # no tether values after the cut
+    assert v.player.render_errors == 0
+
+
+def test_release_orbits_lie_on_the_conic_of_the_release_elements(release_viewer, release_file):
+    """Truth: the conic equation r = p / (1 + e cos ν) in the perifocal frame of the stored elements
+    (release_<body>_a_m, _e, _i_rad, _raan_rad, _argp_rad), perigee and apogee radii r_per, r_apo
+    from the attributes; the vertices are float32 scene units, so 1e-6 relative."""
+    import xarray as xr
+
+    from mmet_mb.orbit import perifocal_to_eci
+    v = release_viewer
+    with xr.open_dataset(release_file) as ds:
+        attrs = dict(ds.attrs)
+    scrub(v, 3000.0)
+    for body in RELEASE_BODIES:
+        g = lambda k: float(attrs[f"release_{body}_{k}"])  # noqa: E731
+        handle = node(v, f"/world/release/orbit_{body}")
+        assert handle.closed and len(handle.points) >= 256
+        pts = np.asarray(handle.points, np.float64) * SCENE_UNIT_M
+        radii = np.linalg.norm(pts, axis=1)
+        assert radii.min() == pytest.approx(g("r_per_m"), rel=1e-6)
+        assert radii.max() == pytest.approx(g("r_apo_m"), rel=1e-6)
+        assert np.all(radii >= g("r_per_m") * (1 - 1e-6)) and np.all(radii <= g("r_apo_m") * (1 + 1e-6))
+        perifocal = pts @ perifocal_to_eci(g("i_rad"), g("raan_rad"), g("argp_rad"))
+        a, e = g("a_m"), g("e")
+        nu = np.arctan2(perifocal[:, 1], perifocal[:, 0])
+        conic = a * (1 - e * e) / (1 + e * np.cos(nu))
+        assert np.max(np.abs(radii / conic - 1.0)) < 1e-6
+        assert np.max(np.abs(perifocal[:, 2])) < 1e-6 * a               # in the orbit plane
+    # the cut at ψ ≈ π/2 (tether near the local horizontal) gives payload 2 the larger orbit, payload 1 the smaller
+    assert attrs["release_payload2_r_apo_m"] > attrs["release_facility_r_apo_m"] > attrs["release_payload1_r_apo_m"]
+
+
+def test_bodies_ride_on_their_new_orbits_after_the_exaggeration_fades(release_viewer, release_file):
+    """After the cut the payloads follow their own Kepler orbits (truth: mmet_mb.orbit.kepler_state_at
+    from the stored release elements; the free flight of point masses is Kepler up to the integrator,
+    the viewer's gravity-aware interpolation between 80 s pose samples adds ~2 m). Exaggeration fades
+    from k to ×1 over RELEASE_FADE_ORBITS orbits, so then the drawn position is the true one."""
+    import xarray as xr
+
+    from mmet_mb.orbit import kepler_state_at
+    from viewer.data import RELEASE_ELEMENT_KEYS
+    from viewer.scene import RELEASE_FADE_ORBITS, release_exaggeration
+    v = release_viewer
+    with xr.open_dataset(release_file) as ds:
+        attrs = dict(ds.attrs)
+    t_release, k = attrs["release_time_s"], v.player.settings.exaggeration
+    assert k > 1.0
+    fade_s = RELEASE_FADE_ORBITS * PERIOD
+    mmet = node(v, "/world/mmet")
+
+    def drawn_offset(body):
+        return np.asarray(node(v, f"/world/mmet/{body}").position) * SCENE_UNIT_M
+
+    scrub(v, t_release + 1e-3)                                        # just after the cut: still ×k
+    assert np.linalg.norm(drawn_offset("payload1")) / np.linalg.norm(
+        v.timeline.pose_at(v.player.t).body_offset_m[1]) == pytest.approx(k, rel=1e-4)
+    scrub(v, t_release + 0.5 * fade_s)                                # halfway: between
+    assert release_exaggeration(k, v.player.t, t_release, fade_s) == pytest.approx(0.5 * (k + 1.0))
+    assert np.linalg.norm(drawn_offset("payload1")) / np.linalg.norm(
+        v.timeline.pose_at(v.player.t).body_offset_m[1]) == pytest.approx(0.5 * (k + 1.0), rel=1e-9)
+    for t in (t_release + fade_s + 123.4, t_release + 2000.0 + 37.0):  # true scale, between pose samples
+        scrub(v, t)
+        for body in ("payload1", "payload2"):
+            elements = [attrs[f"release_{body}_{key}"] for key in RELEASE_ELEMENT_KEYS]
+            exact, _ = kepler_state_at(v.player.t - t_release, *elements, attrs["release_mu"])
+            drawn = np.asarray(mmet.position) * SCENE_UNIT_M + drawn_offset(body)
+            assert np.linalg.norm(drawn - exact[0]) < 20.0, (body, t)
+    assert v.player.render_errors == 0
+
+
+def test_camera_follow_keeps_the_centre_of_mass_after_the_cut(release_file):
+    """Follow stays on the CoM of all bodies (on the old orbit through the cut)."""
+    from viewer_support import DrainingClient
+    v = ResultsViewer(release_file, port=0, start=False)
+    client = DrainingClient(v.port)
+    try:
+        deadline = time.time() + 5.0
+        while not v.server.get_clients() and time.time() < deadline:
+            time.sleep(0.02)
+        assert v.server.get_clients()
+        time.sleep(1.1)                                   # FOLLOW_SETTLE_S after a (re)placement
+        for t in (1000.0, 3000.0, 4200.0):
+            scrub(v, t)
+            com = v.timeline.pose_at(v.player.t).com_m / SCENE_UNIT_M
+            for c in v.server.get_clients().values():
+                assert np.asarray(c.camera.look_at) == pytest.approx(com, abs=1e-6)
+                assert np.all(np.isfinite(c.camera.position))
+        assert v.player.render_errors == 0
+    finally:
+        client.close()
+        v.close()
+
+
+def test_escape_orbit_from_release_attributes_is_an_open_branch():
+    """A hyperbolic payload (e = 1.2) gives an open conic through its perigee; a body with missing
+    elements is left out."""
+    from viewer.data import release_from_attrs
+    r_p, e = 7.0e6, 1.2
+    attrs = {"release_time_s": 10.0, "release_rows": "system,payload1,payload2",
+             **{f"release_payload1_{k}": v for k, v in dict(a_m=-r_p / (e - 1.0), e=e, i_rad=0.3, raan_rad=0.2,
+                                                             argp_rad=0.1, nu_rad=0.5, r_per_m=r_p).items()},
+             "release_payload2_a_m": 8e6}
+    release = release_from_attrs(attrs, MU)
+    assert [o.body for o in release.orbits] == ["payload1"]
+    orbit = release.orbits[0]
+    radii = np.linalg.norm(orbit.points_m, axis=1)
+    assert not orbit.closed and radii.min() == pytest.approx(r_p, rel=1e-4) and radii.min() >= r_p * (1 - 1e-12)
+
+
+def test_cli_view_serves_a_release_run(release_file):
+    """``mmet-mb view release.nc`` (viewer.app.main_view): prints its URL, serves the page, and
+    Ctrl-C ends it with status 0."""
+    import queue
+    import signal
+    import subprocess
+    import sys
+    import threading
+    import urllib.request
+    proc = subprocess.Popen([sys.executable, "-c", "import sys; from mmet_mb.cli import main; sys.exit(main())",
+                             "view", str(release_file), "--port", "0"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    lines: queue.Queue = queue.Queue()
+    threading.Thread(target=lambda: [lines.put(line) for line in proc.stdout], daemon=True).start()
+    try:
+        url, deadline = None, time.time() + 60.0
+        while url is None and time.time() < deadline and proc.poll() is None:
+            try:
+                line = lines.get(timeout=0.5)
+            except queue.Empty:
+                continue
+            if line.startswith("mmet-mb viewer: "):
+                url = line.split()[2]
+        assert url is not None and url.startswith("http://127.0.0.1:"), proc.stderr.read() if proc.poll() else url
+        with urllib.request.urlopen(url, timeout=10) as page:
+            assert page.status == 200 and b"<html" in page.read(4096).lower()
+        proc.send_signal(signal.SIGINT)
+        assert proc.wait(timeout=15) == 0
+        assert "Traceback" not in proc.stderr.read()
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()

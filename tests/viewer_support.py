@@ -335,6 +335,33 @@ def canvas_stats(page) -> dict:
     return page.evaluate(_CANVAS_STATS_JS)
 
 
+_COLOUR_FRACTIONS_JS = """
+([colours, tol]) => {
+  const canvases = Array.from(document.querySelectorAll('canvas'));
+  const gl = canvases.reduce((a, b) => (a.width * a.height >= b.width * b.height ? a : b));
+  const c2 = document.createElement('canvas');
+  c2.width = gl.width; c2.height = gl.height;
+  const ctx = c2.getContext('2d');
+  ctx.drawImage(gl, 0, 0);
+  const d = ctx.getImageData(0, 0, c2.width, c2.height).data;
+  const counts = colours.map(() => 0);
+  for (let i = 0; i < d.length; i += 4) {
+    for (let k = 0; k < colours.length; k++) {
+      const c = colours[k];
+      const near = Math.abs(d[i] - c[0]) <= tol && Math.abs(d[i + 1] - c[1]) <= tol && Math.abs(d[i + 2] - c[2]) <= tol;
+      if (near) counts[k]++;
+    }
+  }
+  return counts.map((n) => n / (c2.width * c2.height));
+}
+"""
+
+
+def colour_fractions(page, colours, tol: int = 40) -> list[float]:
+    """Fraction of the 3D canvas's pixels within ``tol`` (per channel) of each RGB colour."""
+    return page.evaluate(_COLOUR_FRACTIONS_JS, [[list(c) for c in colours], tol])
+
+
 def capture_viewer_screenshot(page, path: str | Path) -> Path:
     """The README screenshot: the whole page (3D view, control panel, plots) as the test sees it."""
     path = Path(path)

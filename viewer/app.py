@@ -1,7 +1,8 @@
 """Browser viewer of a saved results file: ``mmet-mb view run.nc``.
 
 Starts a viser server (127.0.0.1 by default) with the Earth, the osculating orbit, the
-MMET bodies and tether, playback controls and uPlot panels, and serves until Ctrl-C.
+MMET bodies and tether, playback controls and uPlot panels, and serves until Ctrl-C. A release
+run (``mmet_mb.release``) also shows the new orbits once playback passes the cut.
 
     python -m viewer.app run.nc --port 8080
 """

@@ -3,10 +3,17 @@
 The viewer reads only what the schema promises and checks it once here, so that a
 missing or malformed file fails with one line naming the file and what is wrong,
 and the rest of ``viewer/`` can trust the arrays.
+
+A release run (docs/results_schema.md, "Release runs") is recognised by its
+``release_time_s`` attribute. Its new osculating orbits come from the flat
+``release_<body>_<element>`` attributes of ``payload1``, ``payload2`` and ``facility``
+(whichever ``release_rows`` lists): elements → state with
+``mmet_mb.orbit.state_from_elements`` → points with ``mmet_mb.orbit.conic_points``.
 """
 
 from __future__ import annotations
 
+import logging
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -15,12 +22,19 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
+from mmet_mb.orbit import conic_points, state_from_elements
 from mmet_mb.results import ResultsFileError as _CoreResultsFileError
+
+log = logging.getLogger(__name__)
 
 # Pose variables live on `t_pose`; everything else with a `t` dimension is a series.
 POSE_VARIABLES = ("body_position", "body_quaternion", "tether_position")
 GEOMETRY_VARIABLES = ("body_shape", "body_radius", "body_length", "body_axis")
 REQUIRED_ATTRS = ("mu", "earth_radius_m")
+# Bodies whose new orbits a release run describes (mmet_mb.release: release_<body>_a_m, ...).
+RELEASE_ORBIT_BODIES = ("payload1", "payload2", "facility")
+RELEASE_ELEMENT_KEYS = ("a_m", "e", "i_rad", "raan_rad", "argp_rad", "nu_rad")
+RELEASE_ORBIT_POINTS = 512   # even: the samples include perigee and apogee exactly
 
 
 class ResultsFileError(_CoreResultsFileError):
@@ -32,6 +46,24 @@ class ResultsFileError(_CoreResultsFileError):
 
 class ResultsFileNotFoundError(ResultsFileError, FileNotFoundError):
     """The results file does not exist."""
+
+
+@dataclass(frozen=True)
+class ReleaseOrbit:
+    """The osculating orbit of one body just after the cut, from the release attributes."""
+
+    body: str                   # payload1 | payload2 | facility
+    elements: dict              # a_m, e, i_rad, raan_rad, argp_rad, nu_rad (+ r_per_m, r_apo_m when stored)
+    points_m: np.ndarray        # (n, 3) ECI points of the conic, m
+    closed: bool                # False for an escape (hyperbolic) orbit
+
+
+@dataclass(frozen=True)
+class Release:
+    """Where a release run cuts the tether and what orbits the bodies get."""
+
+    time_s: float
+    orbits: tuple[ReleaseOrbit, ...]
 
 
 @dataclass(frozen=True)
@@ -49,6 +81,7 @@ class Geometry:
     orbital_period_s: float | None   # None until known (live mode may compute it later)
     model: str
     description: str
+    release: Release | None = None   # a release run (mmet_mb.release); None otherwise
 
     def body_index(self, name: str) -> int | None:
         return self.body_names.index(name) if name in self.body_names else None
@@ -126,6 +159,7 @@ def geometry_from_dataset(ds: xr.Dataset, source: str | Path | None = None) -> G
         raise ResultsFileError(f"{label}: attributes mu and earth_radius_m must be positive")
     period = ds.attrs.get("orbital_period_s")
     period = float(period) if period is not None and math.isfinite(float(period)) and float(period) > 0 else None
+    release = release_from_attrs(ds.attrs, mu, label)
     return Geometry(
         body_names=names,
         body_shape=shapes,
@@ -138,7 +172,45 @@ def geometry_from_dataset(ds: xr.Dataset, source: str | Path | None = None) -> G
         orbital_period_s=period,
         model=str(ds.attrs.get("model", "")),
         description=str(ds.attrs.get("description", "")),
+        release=release,
     )
+
+
+def release_from_attrs(attrs: dict, mu: float, source: str | Path | None = None) -> Release | None:
+    """The release of a release run (None without ``release_time_s``): its time and the new orbits.
+
+    A body whose elements are missing or unusable (e.g. a parabolic e = 1) is left out with a
+    logged warning; a non-numeric release time is a :class:`ResultsFileError`.
+    """
+    if "release_time_s" not in attrs:
+        return None
+    label = _label(source)
+    try:
+        time_s = float(attrs["release_time_s"])
+    except (TypeError, ValueError):
+        time_s = math.nan
+    if not math.isfinite(time_s):
+        raise ResultsFileError(f"{label}: attribute release_time_s = {attrs['release_time_s']!r} "
+                               "is not a finite number")
+    mu = float(attrs.get("release_mu", mu))
+    rows = [r.strip() for r in str(attrs.get("release_rows", ",".join(RELEASE_ORBIT_BODIES))).split(",")]
+    orbits = []
+    for body in (b for b in RELEASE_ORBIT_BODIES if b in rows):
+        keys = RELEASE_ELEMENT_KEYS + ("r_per_m", "r_apo_m")
+        try:
+            el = {k: float(attrs[f"release_{body}_{k}"]) for k in keys if f"release_{body}_{k}" in attrs}
+        except (TypeError, ValueError):
+            el = {}
+        a, e = el.get("a_m", math.nan), el.get("e", math.nan)
+        usable = (all(k in el and math.isfinite(el[k]) for k in RELEASE_ELEMENT_KEYS)
+                  and e >= 0.0 and a * (1.0 - e * e) > 0.0)
+        if not usable:
+            log.warning("%s: release elements of %s are missing or unusable; its orbit is not drawn", label, body)
+            continue
+        r, v = state_from_elements(el["a_m"], el["e"], el["i_rad"], el["raan_rad"], el["argp_rad"], el["nu_rad"], mu)
+        points, closed = conic_points(r, v, mu, RELEASE_ORBIT_POINTS)
+        orbits.append(ReleaseOrbit(body, el, np.asarray(points, float), bool(closed)))
+    return Release(time_s, tuple(orbits))
 
 
 def _ordered(ds: xr.Dataset, name: str, dims: tuple[str, ...]) -> np.ndarray:

@@ -4,6 +4,12 @@ GUI callbacks only change state (they run on viser's thread pool); a single loop
 renders at a steady rate, so a slider drag or a live ``push`` never renders by itself.
 Assigning ``handle.value`` from Python runs that handle's callbacks synchronously, so the
 loop's own slider updates are marked with a thread-local flag and ignored.
+
+Release runs: the read-out adds "release at t = …" before the cut and "released at t = …"
+after it, with each new orbit's colour and perigee/apogee radii; the tether values (ψ̇, L,
+tension) are NaN after the cut and are left out. The camera keeps following the centre of
+mass of all bodies, which stays on the old orbit through the cut (the facility, the heaviest
+body, stays near it); the scene fades the exaggeration to ×1 (see :mod:`viewer.scene`).
 """
 
 from __future__ import annotations
@@ -17,11 +23,11 @@ from typing import Protocol
 import numpy as np
 import viser
 
-from .data import Geometry
+from .data import Geometry, Release
 from .camera import Cameras
 from mmet_mb.orbit import conic_points as osculating_orbit_points, period_of_state as period_from_state
 from .plots import PlotPanels
-from .scene import MmetScene, ViewSettings
+from .scene import RELEASE_ORBIT_COLOUR_NAMES, MmetScene, ViewSettings
 from .timeline import Pose
 
 log = logging.getLogger(__name__)
@@ -61,8 +67,37 @@ def _fmt(value: float | None, unit: str, digits: int = 6) -> str:
     return f"{value:.{digits}g} {unit}".strip()
 
 
-def readout_markdown(t: float, period_s: float | None, values: dict[str, float | None]) -> str:
-    """The read-out panel text: t, Tn, R, ψ̇, L and tension (only those the run has)."""
+def _finite_or_none(value: float | None) -> float | None:
+    return value if value is not None and math.isfinite(value) else None
+
+
+def release_lines(release: Release, t: float, period_s: float | None) -> list[str]:
+    """Read-out lines of a release run: the cut's time and, once past it, the new orbits."""
+    when = f"t = {release.time_s:,.1f} s" + (f" (Tn = {release.time_s / period_s:.4f})" if period_s else "")
+    if t <= release.time_s:
+        return [f"**release** at {when}"]
+    lines = [f"**released** at {when}"]
+    for orbit in release.orbits:
+        el = orbit.elements
+        colour = RELEASE_ORBIT_COLOUR_NAMES.get(orbit.body, "")
+        name = f"{orbit.body} ({colour})" if colour else orbit.body
+        r_per, r_apo = el.get("r_per_m"), el.get("r_apo_m")
+        if r_per is None:
+            r_per = el["a_m"] * (1.0 - el["e"])
+        if not orbit.closed:
+            lines.append(f"{name}: escape, r_per {r_per / 1e3:,.0f} km")
+            continue
+        if r_apo is None:
+            r_apo = el["a_m"] * (1.0 + el["e"])
+        lines.append(f"{name}: r_per {r_per / 1e3:,.0f} km, r_apo {r_apo / 1e3:,.0f} km")
+    return lines
+
+
+def readout_markdown(t: float, period_s: float | None, values: dict[str, float | None],
+                     extra: list[str] | tuple[str, ...] = ()) -> str:
+    """The read-out panel text: t, Tn, R, ψ̇, L and tension (only those the run has, and only
+    where finite), then any ``extra`` lines."""
+    values = {k: _finite_or_none(v) for k, v in values.items()}
     lines = [f"**t** = {t:,.1f} s"]
     if period_s:
         lines.append(f"**Tn** = {t / period_s:.4f}")
@@ -74,6 +109,7 @@ def readout_markdown(t: float, period_s: float | None, values: dict[str, float |
         lines.append(f"**L** = {values['L1']:,.1f} m")
     if values.get("tension_max") is not None:
         lines.append(f"**tension** = {_fmt(values['tension_max'], 'N', 5)}")
+    lines += list(extra)
     return "  \n".join(lines)
 
 
@@ -294,7 +330,7 @@ class Player:
             self._period_s = period_from_state(pose.com_m, pose.com_velocity_m_s, self.geometry.mu)
         with self.server.atomic():
             self.scene.show(pose, self.settings)
-            if self._timers["orbit"].due(now, force):
+            if self._timers["orbit"].due(now, force) and not self.scene.released(t):
                 pts, closed = osculating_orbit_points(pose.com_m, pose.com_velocity_m_s, self.geometry.mu)
                 self.scene.set_orbit(pts, closed)
             if self._timers["trail"].due(now, force):
@@ -312,7 +348,8 @@ class Player:
             values = {n: self.source.value_at(n, t) for n in ("R", "psi_dot", "L1", "tension_max")}
             if values["R"] is None:
                 values["R"] = float(np.linalg.norm(pose.com_m))
-            self.gui_readout.content = readout_markdown(t, self._period_s, values)
+            extra = release_lines(self.geometry.release, t, self._period_s) if self.geometry.release else ()
+            self.gui_readout.content = readout_markdown(t, self._period_s, values, extra)
         if self._timers["plots"].due(now, force or self.plots is None):
             self._update_plots(t, rng)
         self._rendered_t = t

@@ -8,6 +8,18 @@ in local coordinates under ``/world/mmet``, a float64 frame placed at the centre
 
 A frame's ``scale`` does not scale its children in viser, so the tether exaggeration k is
 applied per child: offsets from the CoM times k, body meshes scaled by k · body_size.
+
+Release runs (``Geometry.release``): the new osculating orbits of the payloads and the facility
+are splines under ``/world/release`` (``orbit_payload1``, ``orbit_payload2``, ``orbit_facility``;
+absolute vertices in scene units, like ``/world/orbit``), shown only once the time is past the
+cut; the tether is hidden after it (its points are NaN) and the CoM's osculating orbit too (the
+CoM is no body any more; the facility's orbit replaces it). The bodies keep their poses under
+``/world/mmet`` (the CoM of all flying bodies, which continues on the old orbit). Exaggerating
+offsets that grow to thousands of km would put the bodies far off their own orbit lines, so the
+offset factor fades smoothly from k to ×1 over ``RELEASE_FADE_ORBITS`` orbital periods after
+the cut (:func:`release_exaggeration`), and the bodies ride on their orbits at true scale from
+then on. Body meshes keep their glyph size k · body_size (they are symbols, not to scale).
+Scrubbing back before the cut restores the tether, the exaggeration and the CoM orbit.
 """
 
 from __future__ import annotations
@@ -29,6 +41,10 @@ MOTOR_RED = (225, 60, 45)
 PAYLOAD_GREEN = (70, 210, 90)
 MASS_POINT_GREY = (235, 235, 235)
 TETHER_WHITE = (240, 240, 240)
+# New orbits after a release (named in the read-out, so a user can tell them apart).
+RELEASE_ORBIT_COLOURS = {"payload1": (255, 150, 40), "payload2": (225, 80, 225), "facility": (190, 190, 190)}
+RELEASE_ORBIT_COLOUR_NAMES = {"payload1": "orange", "payload2": "magenta", "facility": "grey"}
+RELEASE_FADE_ORBITS = 0.03   # exaggeration k → ×1 over this many orbital periods after the cut (~4 min)
 
 # Display radii of bodies the model treats as points (m, before the body-size factor).
 POINT_RADIUS_MASS_POINT_M = 0.5
@@ -78,6 +94,14 @@ def sphere_mesh(radius: float, n_lat: int = 8, n_lon: int = 12) -> tuple[np.ndar
             c, d = a + n_lon, b + n_lon
             faces += [(a, c, b), (b, c, d)]
     return v.astype(np.float32), np.array(faces, dtype=np.uint32)
+
+
+def release_exaggeration(k: float, t: float, release_time_s: float | None, fade_s: float) -> float:
+    """Offset factor at time t: k up to the cut, then a smoothstep from k down to 1 over ``fade_s``."""
+    if release_time_s is None or t <= release_time_s:
+        return k
+    s = min(1.0, (t - release_time_s) / fade_s) if fade_s > 0 else 1.0
+    return 1.0 + (k - 1.0) * (1.0 - s * s * (3.0 - 2.0 * s))
 
 
 def tether_segment_pairs(subspan: np.ndarray) -> np.ndarray:
@@ -149,7 +173,21 @@ class MmetScene:
             self.tether = scene.add_line_segments(
                 "/world/mmet/tether", points=np.zeros((len(self.tether_pairs), 2, 3), np.float32),
                 colors=TETHER_WHITE, thickness=2.0, thickness_units="screen")
+        self.release = geometry.release
+        self.release_orbits: dict[str, viser.SceneNodeHandle] = {}
+        self.release_fade_s = RELEASE_FADE_ORBITS * (geometry.orbital_period_s or 8000.0)
+        if self.release is not None:
+            self.release_frame = scene.add_frame("/world/release", show_axes=False)
+            for orbit in self.release.orbits:
+                self.release_orbits[orbit.body] = scene.add_spline_catmull_rom(
+                    f"/world/release/orbit_{orbit.body}", points=orbit.points_m / SCENE_UNIT_M, closed=orbit.closed,
+                    color=RELEASE_ORBIT_COLOURS.get(orbit.body, (190, 190, 190)), thickness=2.0,
+                    thickness_units="screen", segments=1024, visible=False)
         self._body_scale: float | None = None
+
+    def released(self, t: float) -> bool:
+        """True once t is past the cut of a release run (at the cut itself the tether still holds)."""
+        return self.release is not None and t > self.release.time_s
 
     def set_orbit(self, points_m: np.ndarray, closed: bool) -> None:
         self.orbit.points = points_m / SCENE_UNIT_M
@@ -165,7 +203,9 @@ class MmetScene:
 
     def show(self, pose: Pose, settings: ViewSettings) -> None:
         """Place every node for ``pose``. Call inside ``server.atomic()`` for a tear-free frame."""
-        k = settings.exaggeration
+        released = self.released(pose.t)
+        k = release_exaggeration(settings.exaggeration, pose.t, self.release.time_s if self.release else None,
+                                 self.release_fade_s)
         com = pose.com_m / SCENE_UNIT_M
         # Absolute positions (not deltas): viser drops pose updates below rtol 1e-5 of the value,
         # and an absolute update catches up on the next frame instead of accumulating the error.
@@ -173,7 +213,7 @@ class MmetScene:
         self.axes.visible = not settings.body_centred
         self.mmet.position = com
         offsets = pose.body_offset_m * (k / SCENE_UNIT_M)
-        body_scale = k * settings.body_size
+        body_scale = settings.exaggeration * settings.body_size   # glyph size: not faded after a cut
         for i, handle in self.body_handles.items():
             handle.position = offsets[i]
             handle.wxyz = pose.body_wxyz[i]
@@ -185,7 +225,15 @@ class MmetScene:
             self.mass_points.batched_wxyzs = pose.body_wxyz[idx]
             if body_scale != self._body_scale:
                 self.mass_points.batched_scales = np.full(len(idx), body_scale)
-        if self.tether is not None and pose.tether_offset_m is not None:
-            pts = (pose.tether_offset_m * (k / SCENE_UNIT_M)).astype(np.float32)
-            self.tether.points = pts[self.tether_pairs]
+        if self.tether is not None:
+            # Hidden rather than sent: NaN vertices (the cut tether) would break the browser's bounds.
+            has_tether = pose.tether_offset_m is not None and not released
+            if has_tether:
+                pts = (pose.tether_offset_m * (k / SCENE_UNIT_M)).astype(np.float32)
+                self.tether.points = pts[self.tether_pairs]
+            self.tether.visible = has_tether
+        if self.release is not None:
+            self.orbit.visible = not released
+            for handle in self.release_orbits.values():
+                handle.visible = released
         self._body_scale = body_scale

@@ -6,6 +6,12 @@ positions would shrink the tether by ~1.7 % between samples, so offsets from the
 of mass are interpolated in a *spin frame* (tether axis, orbit normal) that is itself
 slerped; body attitudes are slerped. The centre of mass comes from the finer ``t`` grid
 with cubic Hermite interpolation on (r_com, v_com), which keeps it on the orbit.
+
+After the cut of a release run the bodies fly freely under central gravity, so between two
+post-release pose samples each body's ECI position is the cubic whose end accelerations are
+the two-body ones, −μ r/|r|³ (a spline segment with known second derivatives): the chord of
+an 80 s pose interval at 6.5 km/s sags ~5 km below the orbit, this cubic stays within metres.
+The tether is NaN there (docs/results_schema.md) and the pose has no tether.
 """
 
 from __future__ import annotations
@@ -77,7 +83,7 @@ class Pose:
     com_velocity_m_s: np.ndarray  # (3,)
     body_offset_m: np.ndarray    # (B, 3)
     body_wxyz: np.ndarray        # (B, 4)
-    tether_offset_m: np.ndarray | None  # (P, 3)
+    tether_offset_m: np.ndarray | None  # (P, 3); None without a tether (also after a release's cut)
 
 
 def hermite(t: float, ts: np.ndarray, r: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -138,6 +144,7 @@ class Timeline:
         self.poses = poses
         self._i_p1 = geometry.body_index("payload1")
         self._i_p2 = geometry.body_index("payload2")
+        self._t_release = geometry.release.time_s if geometry.release is not None else None
 
     version = 0  # a saved run never changes (live sources bump theirs per chunk)
 
@@ -180,6 +187,8 @@ class Timeline:
         com, vel = self.com_state(t_k)
         body = self.poses["body_position"][k] - com
         tether = self.poses["tether_position"][k] - com if "tether_position" in self.poses else None
+        if tether is not None and not np.all(np.isfinite(tether)):
+            tether = None   # cut (release run): nothing to draw
         if self._i_p1 is not None and self._i_p2 is not None:
             axis = body[self._i_p1] - body[self._i_p2]
         elif tether is not None and len(tether) >= 2:
@@ -199,9 +208,14 @@ class Timeline:
             k = i if f <= 0.0 else i + 1
             body, tether, _ = self._sample(k)
             return Pose(t, com, vel, body, self.poses["body_quaternion"][k].copy(), tether)
+        wxyz = slerp(self.poses["body_quaternion"][i], self.poses["body_quaternion"][i + 1], f)
+        if self._t_release is not None and tp[i] >= self._t_release:
+            body = self._free_flight(i, f) - com
+            return Pose(t, com, vel, body, wxyz, None)
         body0, tether0, e0 = self._sample(i)
         body1, tether1, e1 = self._sample(i + 1)
-        wxyz = slerp(self.poses["body_quaternion"][i], self.poses["body_quaternion"][i + 1], f)
+        if tether0 is None or tether1 is None:
+            tether0 = tether1 = None
         if e0 is None or e1 is None:
             body = (1 - f) * body0 + f * body1
             tether = None if tether0 is None else (1 - f) * tether0 + f * tether1
@@ -213,3 +227,15 @@ class Timeline:
 
         tether = None if tether0 is None else blend(tether0, tether1)
         return Pose(t, com, vel, blend(body0, body1), wxyz, tether)
+
+    def _free_flight(self, i: int, f: float) -> np.ndarray:
+        """(B, 3) ECI body positions at fraction f of pose interval i after the cut: the cubic through
+        both samples with the two-body accelerations there as its second derivatives."""
+        tp = self.poses["t_pose"]
+        h = float(tp[i + 1] - tp[i])
+        p0, p1 = self.poses["body_position"][i], self.poses["body_position"][i + 1]
+        mu = self.geometry.mu
+        a0 = -mu * p0 / np.linalg.norm(p0, axis=1, keepdims=True) ** 3
+        a1 = -mu * p1 / np.linalg.norm(p1, axis=1, keepdims=True) ** 3
+        g, s = 1.0 - f, f
+        return g * p0 + s * p1 - (h * h / 6.0) * ((g - g**3) * a0 + (s - s**3) * a1)
