@@ -121,12 +121,22 @@ def _after_orbits(text: str) -> float | str:
 
 
 def cmd_figures(args) -> int:
-    from .figures import write_figures
+    from .figures import plot_comparison, write_figures
     from .results import Results
-    results = Results.load(args.results)
-    paths = write_figures(results, args.out)
-    for p in paths:
-        print(p)
+    if args.all:
+        from .figure_set import write_figure_set
+        index = write_figure_set(args.out, args.orbits, progress=False if args.no_progress else None)
+        print(f"figure set → {index}")
+        return 0
+    if not args.results:
+        raise ParameterError("figures needs a results file (or --all)")
+    runs = [Results.load(path) for path in args.results]
+    for results in runs:
+        for p in write_figures(results, args.out):
+            print(p)
+    if len(runs) > 1:
+        for p in plot_comparison(runs, args.out):
+            print(p)
     return 0
 
 
@@ -212,9 +222,12 @@ def build_parser() -> argparse.ArgumentParser:
                           "(one period of the longest new orbit; default 1)")
     run.set_defaults(func=cmd_run)
 
-    fig = sub.add_parser("figures", help="write the thesis figures of a results file as PNGs")
-    fig.add_argument("results")
+    fig = sub.add_parser("figures", help="write the thesis figures of results files as PNGs")
+    fig.add_argument("results", nargs="*", help="results files; several: also a comparison figure")
     fig.add_argument("--out", default="figures", help="output folder (default figures/)")
+    fig.add_argument("--all", action="store_true", help="run (or reuse) every model and write the whole set")
+    fig.add_argument("--orbits", type=_orbits, default=4.01, help="Tn of the runs for --all (default 4.01)")
+    fig.add_argument("--no-progress", action="store_true", help="no progress bar")
     fig.set_defaults(func=cmd_figures)
 
     def server_options(p):

@@ -73,7 +73,7 @@ class ThesisFigure:
 
 
 def _table(owner, rows):
-    return [ThesisFigure(n, owner, tn, tuple(q.split("+"))) for n, q, tn in rows]
+    return [ThesisFigure(n, owner, tn, tuple(q.split("&"))) for n, q, tn in rows]
 
 
 FIGURES = (
@@ -105,20 +105,20 @@ FIGURES = (
     + _table("discrete_axial", [
         ("5.4", "psi", 4.01), ("5.5", "psi", 400.01), ("5.6", "R", 4.01), ("5.7", "R", 400.01),
         ("5.8", "theta", 4.01), ("5.9", "theta", 400.01), ("5.10", "alpha", 4.01), ("5.11", "alpha", 400.01),
-        ("5.12", "gamma", 4.01), ("5.13", "axial_m1+axial_P1", 4.01), ("5.14", "axial_m1+axial_P1", 400.01),
-        ("5.16", "axial_m{N+1}+axial_P2", 4.01), ("5.17", "axial_m{N+1}+axial_P2", 400.01)])
+        ("5.12", "gamma", 4.01), ("5.13", "axial_m1&axial_P1", 4.01), ("5.14", "axial_m1&axial_P1", 400.01),
+        ("5.16", "axial_m{N+1}&axial_P2", 4.01), ("5.17", "axial_m{N+1}&axial_P2", 400.01)])
     + _table("discrete_axial_torsional", [
         ("6.3", "psi", 4.01), ("6.4", "psi", 400.01), ("6.5", "theta", 4.01), ("6.6", "theta", 400.01),
         ("6.7", "R", 4.01), ("6.8", "R", 400.01), ("6.9", "alpha", 4.01), ("6.10", "alpha", 400.01),
-        ("6.11", "gamma", 4.01), ("6.12", "axial_m1+axial_P1", 4.01), ("6.13", "axial_m1+axial_P1", 400.01),
-        ("6.14", "axial_m{N+1}+axial_P2", 4.01), ("6.15", "axial_m{N+1}+axial_P2", 400.01),
+        ("6.11", "gamma", 4.01), ("6.12", "axial_m1&axial_P1", 4.01), ("6.13", "axial_m1&axial_P1", 400.01),
+        ("6.14", "axial_m{N+1}&axial_P2", 4.01), ("6.15", "axial_m{N+1}&axial_P2", 400.01),
         ("6.16", "torsion_P1", 400.01), ("6.17", "torsion_m1", 400.01), ("6.18", "torsion_P2", 400.01),
         ("6.19", "torsion_m{N+1}", 400.01)])
     + _table("discrete_flexible", [
         ("7.5", "psi", 4.01), ("7.6", "psi", 400.01), ("7.7", "R", 4.01), ("7.8", "R", 400.01),
         ("7.9", "theta", 4.01), ("7.10", "theta", 400.01), ("7.11", "alpha", 4.01), ("7.12", "alpha", 400.01),
-        ("7.13", "gamma", 4.01), ("7.14", "axial_m1+axial_P1", 4.01), ("7.15", "axial_m1+axial_P1", 400.01),
-        ("7.16", "axial_m{N+1}+axial_P2", 4.01), ("7.17", "axial_m{N+1}+axial_P2", 400.01),
+        ("7.13", "gamma", 4.01), ("7.14", "axial_m1&axial_P1", 4.01), ("7.15", "axial_m1&axial_P1", 400.01),
+        ("7.16", "axial_m{N+1}&axial_P2", 4.01), ("7.17", "axial_m{N+1}&axial_P2", 400.01),
         ("7.18", "pendular_xy_P1", 4.01), ("7.19", "pendular_xy_m1", 4.01), ("7.20", "pendular_xy_P2", 4.01),
         ("7.21", "pendular_xy_m{N+1}", 4.01), ("7.22", "pendular_zy_P1", 4.01), ("7.23", "pendular_zy_m1", 4.01),
         ("7.24", "pendular_zy_P2", 4.01), ("7.25", "pendular_zy_m{N+1}", 4.01)])
@@ -192,13 +192,18 @@ def plot(results: Results, quantities, path: Path, number: str | None = None) ->
     return path
 
 
-def write_figures(results: Results, out_dir: str | Path) -> list[Path]:
-    """Every thesis figure the run can make, plus the basic observables under plain names."""
+def write_figures(results: Results, out_dir: str | Path, *, controller_only: bool = False) -> list[Path]:
+    """Every thesis figure the run can make, plus the basic observables under plain names.
+
+    ``controller_only``: just the controller chapters' figures (ch. 8–9) of a controlled run.
+    """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     orbits = float(results.orbits[-1])
-    stem = f"{results.model}_Tn{orbits:g}"
     owners = _owners(results)
+    stem = f"{results.model}_{owners[-1]}_Tn{orbits:g}" if len(owners) > 1 else f"{results.model}_Tn{orbits:g}"
+    if controller_only:
+        owners = owners[1:]
     written, covered = [], set()
     for f in FIGURES:
         if f.owner in owners and _matches(orbits, f.orbits):
@@ -208,11 +213,15 @@ def write_figures(results: Results, out_dir: str | Path) -> list[Path]:
             if path:
                 written.append(path)
                 covered.update(quantities)
-    for q in ("psi", "psi_dot", "theta", "R", "alpha", "gamma", "L_ratio", "stress_max", "e", "u_ctrl"):
+    extras = ("e", "u_ctrl") if controller_only else (
+        "psi", "psi_dot", "theta", "R", "alpha", "gamma", "L_ratio", "stress_max", "e", "u_ctrl")
+    for q in extras:
         if q not in covered:
             path = plot(results, (q,), out / f"{stem}_{q}.png")
             if path:
                 written.append(path)
+    if controller_only:
+        return written
     if "release_time_s" in results.ds.attrs:
         from .release import plot_release_orbits
         written.append(Path(plot_release_orbits(results, out / f"release_orbits_{stem}.png")))
@@ -221,4 +230,47 @@ def write_figures(results: Results, out_dir: str | Path) -> list[Path]:
         for number, path in zip(("3_47", "3_48"), plot_potential_comparison(out)):
             path = Path(path)
             written.append(path.rename(path.with_name(f"fig_{number}_{path.name}")))
+    return written
+
+
+COMPARISON_NUMBERS = {  # thesis ch. 9: controllers compared (Tn = 4.01 / 400.01)
+    ("psi", 4.01): "9.6", ("psi", 400.01): "9.7", ("psi_dot", 4.01): "9.9", ("psi_dot", 400.01): "9.10",
+}
+
+
+def _label(results: Results) -> str:
+    controller = results.ds.attrs.get("controller", "none")
+    names = {"none": "uncontrolled", "flc": "FLC (β = 1)", "smc": "SkyhookSMC (β = 0)"}
+    return names.get(controller, f"FSMC (β = {results.ds.attrs.get('beta', 0.5):g})")
+
+
+def plot_comparison(runs: list[Results], out_dir: str | Path) -> list[Path]:
+    """The controllers against each other and the uncontrolled baseline (thesis Figs. 9.6–9.11):
+    tracking error, spin rate, commanded length and the payload's axial displacement."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    orbits = float(runs[0].orbits[-1])
+    written = []
+    for quantity, ylabel in (("e", "e = ψ_ref − ψ_in [rad]"), ("psi", "ψ [rad]"), ("psi_dot", "ψ̇ [rad/s]"),
+                             ("L_cmd", "L_cmd [km]"), ("axial_P1", "axial_P1 [m]")):
+        present = [r for r in runs if quantity in r]
+        if not present:
+            continue
+        fig = Figure(figsize=(7.0, 3.8), dpi=110)
+        ax = fig.add_subplot()
+        scale = 1e-3 if quantity == "L_cmd" else 1.0
+        for r in present:
+            ax.plot(r.orbits, r[quantity].values * scale, lw=0.8, label=_label(r))
+        number = COMPARISON_NUMBERS.get((quantity, round(orbits, 2)))
+        prefix = f"Fig. {number} analogue: " if number else ""
+        ax.set_title(f"{prefix}{runs[0].model}, controllers compared (Tn = {orbits:g})", fontsize=9)
+        ax.set_xlabel("Tn [orbits]")
+        ax.set_ylabel(ylabel)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        name = f"fig_{number.replace('.', '_')}_" if number else ""
+        path = out / f"{name}compare_{runs[0].model}_Tn{orbits:g}_{quantity}.png"
+        fig.savefig(path)
+        written.append(path)
     return written
