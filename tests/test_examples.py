@@ -29,3 +29,13 @@ def test_rigid_spinup_example():
 def test_every_example_has_a_docstring_and_main(path):
     text = path.read_text()
     assert text.lstrip().startswith('"""') and "def main(" in text
+
+
+def test_beta_sweep_example(tmp_path):
+    """The thesis' β comparison as a sweep (short: Tn = 0.3): every controller beats the uncontrolled run."""
+    png = load("sweep_beta").main(0.3, tmp_path, workers=2)
+    assert png.is_file()
+    import pandas as pd
+    table = pd.read_csv(tmp_path / "summary.csv").set_index("control.controller")
+    for controller in ("flc", "fsmc", "smc"):
+        assert table.loc[controller, "e_rms"] < table.loc["none", "e_rms"]
