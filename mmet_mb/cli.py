@@ -109,15 +109,7 @@ def _cmd_run_release(args, params, out: Path) -> int:
 
 
 def _after_orbits(text: str) -> float | str:
-    if text == "longest":
-        return text
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"--after-orbits {text!r} is not a number or 'longest'") from None
-    if not 0 < value <= 1e5:
-        raise argparse.ArgumentTypeError(f"--after-orbits {value:g} is outside the allowed range (0, 1e5]")
-    return value
+    return text if text == "longest" else _orbits(text, "--after-orbits", " or 'longest'")
 
 
 def cmd_figures(args) -> int:
@@ -173,13 +165,13 @@ def _workers(text: str) -> int:
     return value
 
 
-def _orbits(text: str) -> float:
+def _orbits(text: str, flag: str = "--orbits", alternatives: str = "") -> float:
     try:
         value = float(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"--orbits {text!r} is not a number") from None
+        raise argparse.ArgumentTypeError(f"{flag} {text!r} is not a number{alternatives}") from None
     if not 0 < value <= 1e5:
-        raise argparse.ArgumentTypeError(f"--orbits {value:g} is outside the allowed range (0, 1e5]")
+        raise argparse.ArgumentTypeError(f"{flag} {value:g} is outside the allowed range (0, 1e5]")
     return value
 
 

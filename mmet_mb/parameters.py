@@ -236,16 +236,7 @@ class Parameters:
 
     @classmethod
     def from_toml(cls, path: str | Path) -> "Parameters":
-        path = Path(path)
-        try:
-            text = path.read_text()
-        except OSError as err:
-            raise ParameterError(f"cannot read parameter file {path}: {err.strerror}") from None
-        try:
-            data = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as err:
-            raise ParameterError(f"parameter file {path} is not valid TOML: {err}") from None
-        return cls.from_dict(data)
+        return cls.from_dict(read_toml(path, "parameter file"))
 
     @classmethod
     def from_toml_string(cls, text: str) -> "Parameters":
@@ -253,6 +244,19 @@ class Parameters:
 
 
 _SECTIONS = {f.name: f.type for f in dataclasses.fields(Parameters)}
+
+
+def read_toml(path: str | Path, what: str) -> dict[str, Any]:
+    """A TOML file as a dict, with a one-line ParameterError naming ``what`` and the file."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as err:
+        raise ParameterError(f"cannot read {what} {path}: {err.strerror or err}") from None
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise ParameterError(f"{what} {path} is not valid TOML: {err}") from None
 
 
 def _field_of(section, key: str, section_name: str):

@@ -68,7 +68,6 @@ import os
 import sys
 import tempfile
 import time
-import tomllib
 from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -77,7 +76,7 @@ from typing import Any, Callable, Iterable, Iterator
 import numpy as np
 
 from .errors import MmetError, ParameterError, SimulationDiverged
-from .parameters import Parameters, set_parameter, validate
+from .parameters import Parameters, read_toml, set_parameter, validate
 
 BACKENDS = ("local", "dask", "serial")
 MAX_CASES = 100_000
@@ -144,15 +143,7 @@ def _default(key: str):
 def load_sweep(path: str | Path) -> SweepSpec:
     """Read and validate a sweep file (TOML); the output folder name defaults to the file's stem."""
     path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as err:
-        raise ParameterError(f"cannot read sweep file {path}: {err.strerror or err}") from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as err:
-        raise ParameterError(f"sweep file {path} is not valid TOML: {err}") from None
-    return parse_sweep(data, default_name=path.stem)
+    return parse_sweep(read_toml(path, "sweep file"), default_name=path.stem)
 
 
 def parse_sweep(data: dict[str, Any], *, default_name: str = "sweep") -> SweepSpec:
