@@ -219,12 +219,19 @@ class SpinUpController:
             log[key].append(value)
 
     def observable(self, states) -> dict:
-        """Controller signals on the results grid: the values of the last control instant (ZOH)."""
+        """Controller signals on the results grid: the values of the last control instant (ZOH).
+
+        Called once per chunk; afterwards the log keeps only what the next chunk's hold still needs,
+        so a 400-orbit run does not pile up millions of entries.
+        """
         t_log = np.asarray(self.log["t"])
         if t_log.size == 0:
             return {}
         k = np.clip(np.searchsorted(t_log, states.t + 1e-9, side="right") - 1, 0, t_log.size - 1)
-        return {name: np.asarray(self.log[name])[k] for name in ("u_ctrl", "s", "V", "V_dot", "reel_rate")}
+        out = {name: np.asarray(self.log[name])[k] for name in ("u_ctrl", "s", "V", "V_dot", "reel_rate")}
+        keep = int(k[-1])
+        self.log = {name: values[keep:] for name, values in self.log.items()}
+        return out
 
 
 def install(scene) -> None:
