@@ -246,7 +246,13 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _one_line_warning(message, category, filename, lineno, line=None) -> str:
+    return f"mmet-mb: warning: {message}\n"
+
+
 def main(argv=None) -> int:
+    import warnings
+    warnings.formatwarning = _one_line_warning          # users see the message, not our source line
     parser = build_parser()
     args = parser.parse_args(argv)
     try:

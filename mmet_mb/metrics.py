@@ -10,7 +10,7 @@ possibly, a shorter last interval).
 | ``spin_rate_inertial_end`` | rad/s | ``psi_dot`` + θ̇ | inertial spin rate ψ̇ + θ̇ at the last sample |
 | ``stress_peak`` | Pa | ``stress_max`` | largest tether stress over the run |
 | ``e_rms``, ``e_max`` | as ``e`` | ``e`` | RMS and largest magnitude of the spin tracking error (with a controller) |
-| ``axial_P1_rms``, ``axial_P2_rms`` | m | ``axial_P1``, ``axial_P2`` | RMS axial oscillation about the mean |
+| ``axial_P1_rms``, ``axial_P2_rms`` | m | ``axial_P1``, ``axial_P2`` | RMS axial oscillation about the running mean |
 | ``reel_travel`` | m | ``L_cmd`` | total reel travel Σ abs(ΔL_cmd) of one sub-span |
 | ``reel_rate_max`` | m/s | ``L_cmd`` | largest abs(ΔL_cmd/Δt) between samples |
 | ``energy_drift`` | 1 | energy audit | max abs(A − A₀) / abs(E_kin₀), with A below |
@@ -33,8 +33,8 @@ METRICS: dict[str, tuple[str, str]] = {
     "stress_peak": ("Pa", "peak tether stress"),
     "e_rms": ("", "RMS spin tracking error"),
     "e_max": ("", "largest |spin tracking error|"),
-    "axial_P1_rms": ("m", "RMS axial oscillation of payload 1 about its mean"),
-    "axial_P2_rms": ("m", "RMS axial oscillation of payload 2 about its mean"),
+    "axial_P1_rms": ("m", "RMS axial oscillation of payload 1 about its running mean"),
+    "axial_P2_rms": ("m", "RMS axial oscillation of payload 2 about its running mean"),
     "reel_travel": ("m", "total reel travel sum |dL_cmd| of one sub-span"),
     "reel_rate_max": ("m/s", "largest sampled reel rate |dL_cmd/dt|"),
     "energy_drift": ("1", "energy audit: max |A - A0| / |E_kin0|"),
@@ -71,7 +71,7 @@ def run_metrics(results) -> dict[str, float]:
     for name in ("axial_P1", "axial_P2"):
         x = series(name)
         if x is not None:
-            out[f"{name}_rms"] = float(np.sqrt(np.mean((x - x.mean()) ** 2)))
+            out[f"{name}_rms"] = _oscillation_rms(x, t, ds.attrs.get("orbital_period_s"))
     L_cmd = series("L_cmd")
     if L_cmd is not None:
         dL = np.diff(L_cmd)
@@ -82,3 +82,20 @@ def run_metrics(results) -> dict[str, float]:
         audit = sum(sign * series(name) for name, sign in ENERGY_AUDIT if series(name) is not None)
         out["energy_drift"] = float(np.max(np.abs(audit - audit[0])) / abs(E_kin[0]))
     return out
+
+
+def _oscillation_rms(x: np.ndarray, t: np.ndarray, period_s: float | None) -> float:
+    """RMS of x about its running mean over 1/10 orbit (the whole-run mean without a period).
+
+    A spin-up stretches the tether secularly (tension ∝ ψ̇²): over 400 orbits the static stretch grows
+    from ~20 m to ~1 km, and an RMS about the overall mean would measure that growth, not oscillation.
+    Half a window at each end is left out, where the running mean is one-sided.
+    """
+    if period_s is None or len(t) < 3:
+        return float(np.sqrt(np.mean((x - x.mean()) ** 2)))
+    from scipy.ndimage import uniform_filter1d
+    window = max(1, int(round(0.1 * period_s / np.median(np.diff(t)))))
+    if 2 * window >= len(x):
+        return float(np.sqrt(np.mean((x - x.mean()) ** 2)))
+    residual = (x - uniform_filter1d(x, size=window, mode="nearest"))[window // 2: len(x) - window // 2]
+    return float(np.sqrt(np.mean(residual**2)))

@@ -57,6 +57,17 @@ def test_axial_oscillation_rms_about_the_mean():
     assert m["axial_P2_rms"] == pytest.approx(0.05 / math.sqrt(2), rel=1e-10)
 
 
+def test_axial_oscillation_rms_ignores_the_secular_stretch():
+    """With the orbital period known: a 50 m ramp (the spin-up's growing stretch) plus a 0.02 m, 10 s
+    oscillation has RMS a/√2 about the running mean over 1/10 orbit (2 % tolerance: the window holds
+    10 whole periods, the rest is the edge handling)."""
+    t = np.arange(20000) * 0.5                  # one "orbit" of 10 000 s
+    x = 50.0 * t / t[-1] + 0.02 * np.cos(2 * np.pi * t / 10.0)
+    ds = dataset(t, axial_P1=x)
+    ds.attrs["orbital_period_s"] = 10000.0
+    assert run_metrics(ds)["axial_P1_rms"] == pytest.approx(0.02 / math.sqrt(2), rel=2e-2)
+
+
 def test_reel_travel_and_rate():
     """L_cmd reels out 30 m at 3 m/s, holds, reels in 50 m at 5 m/s: travel 80 m, peak rate 5 m/s."""
     t = np.arange(0.0, 41.0)
