@@ -100,8 +100,6 @@ class Scene:
     length_command: object | None = None
     # Extra attributes a builder's observables put into the results (e.g. stress_warning).
     results_attrs: dict = field(default_factory=dict)
-    # True: Exudyn sensors store a value at every step (a builder integrates them per chunk).
-    sensors_every_step: bool = False
     assembled: bool = False
 
     def node(self, name: str) -> NodeRecord:

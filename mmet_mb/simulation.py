@@ -69,7 +69,7 @@ def plan_time_grid(scene: Scene, orbits: float, max_step_s: float | None = None)
     return TimeGrid(end, dt_sample, steps, k_last + 1, partial, pose_every, chunk, p.solver.samples_per_orbit)
 
 
-def solver_settings(step_count: int, start: float, end: float, sensors_every_step: bool = False) -> exu.SimulationSettings:
+def solver_settings(step_count: int, start: float, end: float) -> exu.SimulationSettings:
     s = exu.SimulationSettings()
     ti = s.timeIntegration
     ti.solverType = exu.DynamicSolverType.RK44
@@ -79,8 +79,7 @@ def solver_settings(step_count: int, start: float, end: float, sensors_every_ste
     ti.verboseMode = 0
     ti.startTime, ti.endTime, ti.numberOfSteps = start, end, step_count
     s.solution.file.write = False                        # the default writes every 0.01 s
-    # Sensors store nothing unless a scene asks for every step (0.999 h: one row per step despite round-off).
-    s.solution.sensors.writePeriod = 0.999 * (end - start) / step_count if sensors_every_step else 1e30
+    s.solution.sensors.writePeriod = 1e30
     return s
 
 
@@ -172,7 +171,7 @@ def simulate(scene: Scene, orbits: float = 4.01, *, max_step_s: float | None = N
             n_steps = (max(1, math.ceil(grid.final_partial_s / grid.step_s - 1e-9)) if partial_interval
                        else (k1 - k0) * grid.steps_per_sample)
             recorder.start_chunk(k1 - k0, n_steps if partial_interval else grid.steps_per_sample)
-            solver_error = _solve_chunk(mbs, n_steps, times[k0], times[k1], scene.sensors_every_step)
+            solver_error = _solve_chunk(mbs, n_steps, times[k0], times[k1])
             if solver_error:
                 status, reason = "diverged", solver_error
                 break
@@ -243,9 +242,9 @@ def _next_checkpoint_sample(k: int, checkpoint: Checkpoint | None, grid: TimeGri
     return (k // every + 1) * every
 
 
-def _solve_chunk(mbs, n_steps: int, start: float, end: float, sensors_every_step: bool = False) -> str | None:
+def _solve_chunk(mbs, n_steps: int, start: float, end: float) -> str | None:
     """Integrate one chunk; a one-line reason if Exudyn fails (it raises when a state blows up)."""
-    settings = solver_settings(n_steps, start, end, sensors_every_step)
+    settings = solver_settings(n_steps, start, end)
     try:
         ok = mbs.SolveDynamic(settings, updateInitialValues=True)
     except (RuntimeError, ValueError) as err:   # exudyn's InternalError derives from RuntimeError

@@ -60,12 +60,19 @@ explicit penalty can make that arm rigid. Two choices follow:
 
 *Bodies.* Rotor and payloads are RotVecLG rigid bodies; mass points are rigid bodies (tube pieces:
 axial inertia ½m(r_o² + r_i²), transverse inertia_factor·m ℓ²/12) where torsion needs their
-orientation, else point masses (``discrete_axial``). In the flexible models every body after the rim
+orientation, else point masses (``discrete_axial``). The transverse inertia only carries the numerical
+alignment springs, whose stiffness is chosen as J_t·ω_num², so the step does not depend on the factor;
+it adds Σ J_t to the spin inertia, which is why the default 1e-6 stays (measured over Tn = 0.3: ψ moves
+by 2e-9 rad between 1e-9 and 1e-6, by 1.7e-6 rad at 1e-3 and 1.7e-4 rad at 0.1). In the flexible models every body after the rim
 is aligned with the segment arriving at it by a soft transverse spring in its own frame at the
 previous point (alignment frequency ω_num); so relative rotations between neighbours *are* the
 bending (E·I/ℓ) and twist (G·J/ℓ) of the tether, realised by one RigidBodySpringDamper per segment.
-In the axial models the bodies keep the rotor's attitude (tilt held at ω_num, twist free with G·J/ℓ
-in the torsional ones, held in the others). The payload's tether force acts at its inner face.
+In the axial models every rigid body points at the hub (a transverse spring of the hub's position in
+the body's frame at ω_num; unlike a Tait–Bryan tilt spring it does not couple with the twist, which
+was measured to pump energy into the tilt), the twist free with G·J/ℓ in the torsional models and held
+at ω_num in the others. The tether meets each payload at its inner face; the last spring acts at the
+payload's centre with h_P/2 as a rigid extension, so the tension puts no torque on the payload (that
+torque would make a payload tilt mode of up to 6 rad/s at Tn = 400, beyond the explicit step).
 
 *Damping* (SPEC §2): c = 2ζ sqrt(k m_eff) with m_eff the reduced mass (axial) or reduced inertia
 about the spring's axis (torsion, bending) of the two bodies joined. The numerical springs
@@ -80,10 +87,14 @@ switch is inside the user function, which is safe with the explicit solver (no N
 T_i = Σ_{outer bodies} m κ x with κ = Ω² + μ/R³ (3 cos²ψ0 cos²α0 − 1) (inertial spin rate Ω plus the
 tidal term along the tether), solved by fixed-point iteration; velocities are the rigid spin.
 
-*Dissipated energy* is integrated at every step: Exudyn sensors store each damper's relative
-velocity at every step (≈0.1 µs each), and at the end of each chunk the damper power is integrated
-by Simpson's rule on the step grid (4th order; the sample grid of 400 per orbit would alias the
-0.06–0.4 Hz modes). The reel's work is integrated the same way.
+*Dissipated energy, reel and motor work* are integrated at every step: the pre-step hook keeps the
+system's coordinates and velocities at the start of every step of a chunk (≈5 µs per step; 40
+per-step Exudyn sensors cost ≈50 µs; the sample grid of 400 per orbit would alias the 0.06–0.4 Hz
+modes and the rotor's wobble). At the end of each chunk the powers are integrated on the step grid
+with the per-step command known exactly (see :meth:`TetherModel._integrated_powers`: cubic Hermite
+for ∫L dt, Simpson for ∫L̇² dt, exact terms for the reel's linear motion, the elastic-energy jump for a
+zero-order-hold set-point). ``W_motor`` from these per-step values replaces simulate()'s
+Simpson-of-samples estimate, which the rotor's wobble would alias.
 
 Axial frequency with spin (docstring formula, the test uses free space): in the arm frame rotating at
 Ω a payload's axial equation is M ξ̈ = −k ξ + M (Ω² + μ/R³ (3cos²ψ − 1)) ξ + …, so the symmetric
@@ -95,23 +106,23 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 import exudyn as exu
 from exudyn.advancedUtilities import CreateSymbolicUserFunction
 from exudyn.itemInterface import (
     MarkerBodyPosition, MarkerBodyRigid, MarkerNodePosition, ObjectConnectorRigidBodySpringDamper,
-    ObjectConnectorSpringDamper, ObjectGenericODE2, SensorObject, VObjectConnectorRigidBodySpringDamper,
+    ObjectConnectorSpringDamper, ObjectGenericODE2, VObjectConnectorRigidBodySpringDamper,
     VObjectConnectorSpringDamper, VObjectGenericODE2,
 )
-from scipy.integrate import cumulative_simpson
 from scipy.spatial.transform import Rotation
 
 from ..discretisation import lump_subspan
 from ..errors import ParameterError
-from ..gravity import cylinder_inertia, gravity_points
+from ..gravity import cylinder_inertia
 from ..parameters import Parameters, subspan_positions
+from ..observables import States, motor_power
 from ..scene import BodyRecord, NodeRecord, Scene, TetherPoint
 from .common import (add_motor, add_point_node, add_rigid_node, combine_parts, initial_frame, new_scene,
                      point_part, rigid_part)
@@ -126,7 +137,7 @@ Z = np.array([0.0, 0.0, 1.0])
 # lowest axial modes 0.3–0.4 rad/s) and below the explicit limit of the physical axial chain.
 NUMERICAL_MODE_RAD_S = 1.0
 RK44_STABILITY = 2.8           # RK44 is stable for ω_max·h below ≈ 2.8
-STEP_FRACTION = 0.7            # default step = STEP_FRACTION · 2.8/ω_max
+STEP_FRACTION = 0.8            # default step = STEP_FRACTION · 2.8/ω_max (stable up to ≈ 1)
 MAX_STEP_S = 5.0               # the rigid models' orbit accuracy step
 
 
@@ -266,8 +277,6 @@ class AxialSegment:
     stiffness: float           # N/m: EA/ℓ_i with the nominal ℓ_i = f_i L0
     damping: float
     extension_m: float = 0.0   # rigid part between the attach point and the connector's end (payload: h_P/2)
-    sensor_displacement: int = -1
-    sensor_velocity: int = -1
 
 
 @dataclass
@@ -282,7 +291,6 @@ class RotarySpring:
     rotational_stiffness: np.ndarray    # (3,) N m/rad
     rotational_damping: np.ndarray      # (3,) N m s/rad
     transverse_stiffness: float = 0.0   # N/m on y, z of frame 0
-    sensor_angular_velocity: object = None
 
 
 @dataclass
@@ -319,7 +327,7 @@ class Freedoms:
 
 def build_tethered_mmet(model: str, description: str, p: Parameters, freedoms: Freedoms, *,
                         torque_function=None, length_command=None) -> Scene:
-    """Assemble a flexible MMET: bodies, then connectors, then loads, then sensors and observables."""
+    """Assemble a flexible MMET: bodies, then connectors, then loads, then observables."""
     scene = new_scene(model, description, p)
     tether = TetherModel(scene, freedoms, length_command, torque_function)
     tether.add_bodies()
@@ -331,7 +339,7 @@ def build_tethered_mmet(model: str, description: str, p: Parameters, freedoms: F
         tether.add_straightness()
         tether.add_attitude_holds()
     tether.add_motor()
-    tether.add_sensors_and_observables()
+    tether.add_observables()
     return scene
 
 
@@ -374,6 +382,7 @@ class TetherModel:
         self._E_diss = 0.0
         self._W_reel = 0.0
         self._W_motor = 0.0
+        self._steps: list = []                    # (t, q, q_t) at the start of every step of the chunk
         self._stress_warned = False
         self.modes: dict[str, float] = {}
         scene.prestep_hooks.append(self)
@@ -396,7 +405,13 @@ class TetherModel:
         pay_parts = [rigid_part(p.payload.mass_kg, np.zeros(3), J_cyl)]
         if self.payload_end_kg > 0:
             pay_parts.append(point_part(self.payload_end_kg, np.zeros(3)))
-        self.payload_mass, _, self.payload_inertia, pay_gravity = combine_parts(pay_parts)
+        self.payload_mass, _, self.payload_inertia, _ = combine_parts(pay_parts)
+        # One gravity point at the payload's centre: its attitude is slaved to the tether line (alignment
+        # spring), the gravity-gradient torque about its symmetry axis vanishes and the one about its
+        # transverse axes (≤ 2e-4 N m) is negligible against the alignment stiffness (≈ 600 N m/rad);
+        # 6 fewer gravity connectors per payload (≈ 10 % of a step). The rotor keeps its 7 points: its
+        # gravity-gradient torque about the arm axis drives the (very soft) twist.
+        pay_gravity = (np.zeros((1, 3)), np.array([self.payload_mass]))
         # Mass points: tube pieces.
         ell = self.seg_fractions * self.L0
         r_o, r_i = t.outer_radius_m, t.inner_radius_m
@@ -607,8 +622,6 @@ class TetherModel:
                     markerNumbers=[self._marker("rotor", sign * at * X, True),
                                    self._marker(target.node, target.local, True)],
                     useIntrinsicFormulation=False, visualization=VObjectConnectorRigidBodySpringDamper(show=False)))
-                if weight_sign < 0:
-                    clamp.connector = co             # its local displacement gives (y, z) in the rotor frame
                 force = _clamp_force_function(command, k_root, fraction, extra, weight_sign * sign / span)
                 uf = CreateSymbolicUserFunction(mbs, force, "springForceTorqueUserFunction", co)
                 mbs.SetObjectParameter(co, "springForceTorqueUserFunction", uf)
@@ -685,17 +698,24 @@ class TetherModel:
         chain2 = self.chain(2)[::-1]
         nodes = chain2 + ["rotor"] + self.chain(1)
         hub = len(chain2)
-        pos = np.concatenate([-self.stretch["positions"][::-1][:0]])  # placeholder, lengths below
         x = self.stretch["positions"]
         hP = self.p.payload.length_m
         centres = np.append(x[:-1], x[-1] + 0.5 * hP)                 # chain body centres from the hub
         coord = np.concatenate([-centres[::-1], [0.0], centres])
         masses = np.array([self.scene.node(n).mass_kg for n in nodes])
         K = np.zeros(len(nodes))
+        G = np.zeros((len(nodes), len(nodes)))
         for j in range(1, len(nodes) - 1):
             l_in, l_out = coord[j] - coord[j - 1], coord[j + 1] - coord[j]
-            K[j] = masses[j] * NUMERICAL_MODE_RAD_S**2 / (1.0 / l_in + 1.0 / l_out) ** 2
-        del pos
+            # each of the three points alone (the others held) at most at ω_num
+            K[j] = NUMERICAL_MODE_RAD_S**2 * min(masses[j] / (1.0 / l_in + 1.0 / l_out) ** 2,
+                                                 masses[j - 1] * l_in**2, masses[j + 1] * l_out**2)
+            g = np.zeros(len(nodes))
+            g[j - 1:j + 2] = 1.0 / l_in, -(1.0 / l_in + 1.0 / l_out), 1.0 / l_out
+            G += K[j] * np.outer(g, g)
+        s_m = 1.0 / np.sqrt(masses)
+        w2_max = np.linalg.eigvalsh(s_m[:, None] * G * s_m[None, :]).max()
+        self.modes["straightness"] = float(np.sqrt(max(w2_max, 0.0)))
         self.straightness = Straightness(nodes, hub, K, self.p.tether.root_stiffness_Nm_rad)
         element = StraightLineElement(self.scene, self.straightness)
         mbs = self.scene.mbs
@@ -730,34 +750,12 @@ class TetherModel:
         I += 2 * (self.payload_mass * (x[-1] + 0.5 * hP) ** 2 + self.payload_inertia[2, 2])
         return float(I)
 
-    # -- sensors, observables ----------------------------------------------------------------------------
-    def add_sensors_and_observables(self) -> None:
-        mbs, scene = self.scene.mbs, self.scene
-        for seg in self.segments:
-            seg.sensor_displacement = mbs.AddSensor(SensorObject(objectNumber=seg.connector, storeInternal=True,
-                                                                 writeToFile=False, outputVariableType=OVT.Displacement))
-            seg.sensor_velocity = mbs.AddSensor(SensorObject(objectNumber=seg.connector, storeInternal=True,
-                                                             writeToFile=False, outputVariableType=OVT.Velocity))
-        for clamp in self.clamps:
-            clamp.sensor = mbs.AddSensor(SensorObject(objectNumber=clamp.connector, storeInternal=True,
-                                                      writeToFile=False, outputVariableType=OVT.DisplacementLocal))
-        for spring in self.rotary:
-            if np.any(spring.rotational_damping > 0):
-                spring.sensor_angular_velocity = mbs.AddSensor(SensorObject(
-                    objectNumber=spring.connector, storeInternal=True, writeToFile=False,
-                    outputVariableType=OVT.AngularVelocityLocal))
-        # motor power at every step (the sample grid would alias the rotor's numerical wobble)
-        from exudyn.itemInterface import SensorNode
-        self.motor_sensors = {}
-        for name in ("rotor", "stator"):
-            if any(n.name == name for n in scene.nodes):
-                node = scene.node(name).node
-                self.motor_sensors[name] = (
-                    mbs.AddSensor(SensorNode(nodeNumber=node, storeInternal=True, writeToFile=False,
-                                             outputVariableType=OVT.AngularVelocity)),
-                    mbs.AddSensor(SensorNode(nodeNumber=node, storeInternal=True, writeToFile=False,
-                                             outputVariableType=OVT.RotationMatrix)))
-        scene.sensors_every_step = True
+    # -- observables ----------------------------------------------------------------------------
+    def add_observables(self) -> None:
+        """Observables, elastic energy and the default step. No Exudyn sensors: the pre-step hook keeps
+        the state of every step of a chunk (two vector reads, ≈5 µs per step; 40 per-step sensors
+        measured ≈50 µs), from which the chunk's integrals are computed afterwards."""
+        scene = self.scene
         scene.extra_observables.append(self.observables)
         scene.elastic_energy_terms.append(self.elastic_energy)
         self._set_default_step()
@@ -771,7 +769,7 @@ class TetherModel:
     def _set_default_step(self) -> None:
         """Default step from the highest mode: axial chain, twist chain, numerical modes (≤ 2 ω_num)."""
         w_axial = _chain_max_frequency(self._axial_chain_masses(), self._axial_chain_stiffness())
-        modes = {"axial": w_axial, "numerical": 2.0 * NUMERICAL_MODE_RAD_S}
+        modes = {**self.modes, "axial": w_axial, "numerical": 2.0 * NUMERICAL_MODE_RAD_S}
         if self.f.torsion:
             modes["twist"] = _chain_max_frequency(*self._twist_chain())
         self.modes = modes
@@ -798,6 +796,8 @@ class TetherModel:
     def __call__(self, mbs, t) -> None:
         h = mbs.sys["dynamicSolver"].it.currentStepSize
         self.command.step_hook(t - h, h)
+        data = mbs.systemData
+        self._steps.append((t - h, data.GetODE2Coordinates(), data.GetODE2Coordinates_t()))
 
     def get_state(self):
         return dict(command=self.command.get_state(), E_diss=self._E_diss, W_reel=self._W_reel,
@@ -910,11 +910,11 @@ class TetherModel:
         set-point between steps (a zero-order hold) changes the elastic energy instantly: that jump is
         the reel's work. Steps where a tension-only segment is slack or clipped use the trapezoid.
         """
-        mbs = self.scene.mbs
         n = len(t)
-        if not self.segments or n == 0:
+        steps = self._step_states(t)
+        if steps is None or n == 0:
             return np.zeros(n), np.zeros(n), np.zeros(n)
-        ts = mbs.GetSensorStoredData(self.segments[0].sensor_displacement)[:, 0]
+        ts = steps.t
         h = np.diff(ts)
         Lm, rate_m = self.command.sampled(ts, "left")       # the set-point of the step ending at ts
         Lp, rate_p = self.command.sampled(ts, "right")      # the set-point of the step starting at ts
@@ -924,8 +924,7 @@ class TetherModel:
         jump = np.zeros(len(ts))
         tension_only = self.p.tether.tension_only
         for seg in self.segments:
-            d = mbs.GetSensorStoredData(seg.sensor_displacement)[:, 1:4]
-            v = mbs.GetSensorStoredData(seg.sensor_velocity)[:, 1:4]
+            d, v = self._segment_vectors(steps, seg)
             L_full = np.linalg.norm(d, axis=1)
             Ld = np.einsum("ni,ni->n", d, v) / L_full
             L = L_full - seg.extension_m
@@ -951,7 +950,7 @@ class TetherModel:
             reel += step_reel
             jump += self._segment_energy(seg, L, Lp) - self._segment_energy(seg, L, Lm)
         for clamp in self.clamps:
-            u = mbs.GetSensorStoredData(clamp.sensor)[:, 1:4]
+            u = self._clamp_local(steps, clamp)
             rho2 = u[:, 1] ** 2 + u[:, 2] ** 2
             ell_p, ell_m = clamp.fraction * Lp + clamp.extra_m, clamp.fraction * Lm + clamp.extra_m
             dVdt_s = -clamp.stiffness_Nm_rad * rho2 * clamp.fraction * rate_p / ell_p**3
@@ -959,18 +958,20 @@ class TetherModel:
             reel += 0.5 * h * (dVdt_s[:-1] + dVdt_e[1:])                      # ∂V/∂t of the clamp
             jump += 0.5 * clamp.stiffness_Nm_rad * rho2 * (1.0 / ell_p**2 - 1.0 / ell_m**2)
         for spring in self.rotary:
-            if spring.sensor_angular_velocity is not None:
-                w = mbs.GetSensorStoredData(spring.sensor_angular_velocity)[:, 1:4]
+            if np.any(spring.rotational_damping > 0.0):
+                # what the RigidBodySpringDamper's damper sees: A0ᵀ(ω1 − ω0), global ω of both bodies
+                w = np.einsum("nji,nj->ni", steps.rotation[spring.node0],
+                              steps.omega_global(spring.node1) - steps.omega_global(spring.node0))
                 P = np.einsum("ni,i->n", w * w, spring.rotational_damping)
                 diss += _step_integrals(P, P, ts)
-        P_motor = self._motor_power(ts)
+        P_motor = motor_power(steps)
         jump[-1] = 0.0                       # the set-point at the chunk's end belongs to the next chunk
         E = np.concatenate([[0.0], np.cumsum(diss)]) + self._E_diss
         W = np.concatenate([[0.0], np.cumsum(reel)]) + np.cumsum(jump) + self._W_reel
         Wm = np.concatenate([[0.0], np.cumsum(_step_integrals(P_motor, P_motor, ts))]) + self._W_motor
         rows = np.clip(np.searchsorted(ts, t - 1e-9 * (1.0 + np.abs(t))), 0, len(ts) - 1)
         if np.max(np.abs(ts[rows] - t)) > 1e-6 * (1.0 + np.max(np.abs(t))):
-            raise RuntimeError("sensor rows do not match the sample times; the per-step sensors are missing")
+            raise RuntimeError("the recorded steps do not match the sample times")
         self._E_diss, self._W_reel, self._W_motor = float(E[-1]), float(W[-1]), float(Wm[-1])
         self.command.prune(float(ts[-1]))
         return E[rows], W[rows], Wm[rows]
@@ -980,22 +981,22 @@ class TetherModel:
         e = 0.5 * seg.stiffness * dl**2
         return np.where(dl > 0.0, e, 0.0) if self.p.tether.tension_only else e
 
-    def _motor_power(self, ts: np.ndarray) -> np.ndarray:
-        """τ·ω_rel at every step (as observables.motor_power, from the per-step sensors)."""
-        motor, mbs = self.scene.motor, self.scene.mbs
-        w_r = mbs.GetSensorStoredData(self.motor_sensors["rotor"][0])[:, 1:4]
-        R_r = mbs.GetSensorStoredData(self.motor_sensors["rotor"][1])[:, 1:10].reshape(-1, 3, 3)
-        if motor.reaction == "external":
-            omega_rel = np.einsum("ni,ni->n", w_r, R_r[:, :, 2])
-        else:
-            w_s = mbs.GetSensorStoredData(self.motor_sensors["stator"][0])[:, 1:4]
-            R_s = mbs.GetSensorStoredData(self.motor_sensors["stator"][1])[:, 1:10].reshape(-1, 3, 3)
-            omega_rel = np.einsum("ni,ni->n", w_r - w_s, R_s[:, :, 2])
-        if motor.constant_torque_Nm is not None:
-            return motor.constant_torque_Nm * omega_rel
-        return np.array([motor.torque(tt, w) for tt, w in zip(ts, omega_rel)]) * omega_rel
+    def _step_states(self, t: np.ndarray):
+        """States at every step of the chunk that ends at t[-1] (the steps the hook recorded, plus the
+        current state, which is the chunk's end), or None when nothing was recorded."""
+        if not self._steps:
+            return None
+        data = self.scene.mbs.systemData
+        rows = self._steps + [(float(t[-1]), data.GetODE2Coordinates(), data.GetODE2Coordinates_t())]
+        self._steps = []
+        ts = np.array([r[0] for r in rows])
+        return States(self.scene, ts, np.array([r[1] for r in rows]), np.array([r[2] for r in rows]))
 
-    # -- elastic energy ---------------------------------------------------------------------------------
+    def _clamp_local(self, states, clamp) -> np.ndarray:
+        """The clamp target's position in the rotor frame, (n, 3)."""
+        d = states.point(clamp.target.node, clamp.target.local) - states.position["rotor"]
+        return np.einsum("nji,nj->ni", states.rotation["rotor"], d)
+
     def elastic_energy(self, states) -> np.ndarray:
         n = len(states.t)
         L_cmd, _ = self.command.sampled(states.t)
@@ -1015,8 +1016,7 @@ class TetherModel:
                 local = np.einsum("nji,nj->ni", R0, d)
                 E += 0.5 * spring.transverse_stiffness * (local[:, 1] ** 2 + local[:, 2] ** 2)
         for clamp in self.clamps:
-            d = states.point(clamp.target.node, clamp.target.local) - states.position["rotor"]
-            local = np.einsum("nji,nj->ni", states.rotation["rotor"], d)
+            local = self._clamp_local(states, clamp)
             ell = clamp.fraction * L_cmd + clamp.extra_m
             E += 0.5 * clamp.stiffness_Nm_rad / ell**2 * (local[:, 1] ** 2 + local[:, 2] ** 2)
         if self.straightness is not None:
@@ -1143,7 +1143,8 @@ def _step_integrals(start: np.ndarray, end: np.ndarray, ts: np.ndarray) -> np.nd
 
 
 def _reduced(a: float, b: float) -> float:
-    return a * b / (a + b) if a > 0 and b > 0 else max(a, b) * 0.0
+    """Reduced mass or inertia a·b/(a + b) (0 if either is 0)."""
+    return a * b / (a + b) if a > 0 and b > 0 else 0.0
 
 
 def _rodrigues(v: np.ndarray) -> np.ndarray:
