@@ -117,7 +117,7 @@ def rigid_runs():
 
 @pytest.mark.parametrize("model", RIGID)
 def test_energy_audit_closes(model, rigid_runs):
-    """E_kin + E_grav − W_motor constant to 1e-8 of E_kin over Tn = 4.01 (issue); measured ~5e-12."""
+    """E_kin + E_grav − W_motor constant to 1e-8 of E_kin over Tn = 4.01 (issue); measured 1e-10 at the 9.94 s step."""
     r = rigid_runs[model]
     total = (r["E_kin"] + r["E_grav"]).values
     if "W_motor" in r:
