@@ -1165,13 +1165,7 @@ def _twist_about_x(rel: np.ndarray) -> np.ndarray:
 
 def _chain_max_frequency(masses: np.ndarray, stiffness: np.ndarray) -> float:
     """Highest eigenfrequency of a free spring-mass chain, rad/s."""
-    n = len(masses)
-    Kmat = np.zeros((n, n))
-    for i, k in enumerate(stiffness):
-        Kmat[i:i + 2, i:i + 2] += k * np.array([[1.0, -1.0], [-1.0, 1.0]])
-    Minv = 1.0 / np.sqrt(masses)
-    w2 = np.linalg.eigvalsh(Minv[:, None] * Kmat * Minv[None, :])
-    return float(math.sqrt(max(w2.max(), 0.0)))
+    return float(chain_frequencies(masses, stiffness).max())
 
 
 def chain_frequencies(masses, stiffness) -> np.ndarray:
