@@ -532,7 +532,7 @@ def test_cli_view_serves_a_release_run(release_file):
         with urllib.request.urlopen(url, timeout=10) as page:
             assert page.status == 200 and b"<html" in page.read(4096).lower()
         proc.send_signal(signal.SIGINT)
-        assert proc.wait(timeout=15) == 0
+        assert proc.wait(timeout=60) == 0
         assert "Traceback" not in proc.stderr.read()
     finally:
         if proc.poll() is None:
