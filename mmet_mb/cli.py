@@ -133,14 +133,8 @@ def cmd_figures(args) -> int:
 
 
 def cmd_view(args) -> int:
-    import os
     from viewer.app import main_view
-    code = main_view(args.results, host=args.host, port=args.port) or 0
-    # The server is closed; end the process here. Once, under CI load, the interpreter did not exit
-    # within 15 s after Ctrl-C (a server thread outliving stop()); a stopped server has nothing to flush.
-    sys.stdout.flush()
-    sys.stderr.flush()
-    os._exit(code)
+    return main_view(args.results, host=args.host, port=args.port) or 0
 
 
 def cmd_live(args) -> int:

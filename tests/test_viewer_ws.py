@@ -514,7 +514,11 @@ def test_cli_view_serves_a_release_run(release_file):
     import sys
     import threading
     import urllib.request
-    proc = subprocess.Popen([sys.executable, "-c", "import sys; from mmet_mb.cli import main; sys.exit(main())",
+    # A process started in the background by a non-interactive shell inherits SIGINT as *ignored*, and
+    # Python then installs no KeyboardInterrupt handler; restore it so the test sees what a terminal does.
+    program = ("import signal, sys; signal.signal(signal.SIGINT, signal.default_int_handler); "
+               "from mmet_mb.cli import main; sys.exit(main())")
+    proc = subprocess.Popen([sys.executable, "-c", program,
                              "view", str(release_file), "--port", "0"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     lines: queue.Queue = queue.Queue()
