@@ -77,9 +77,7 @@ class ResultsViewer:
 
     @property
     def url(self) -> str:
-        host = self.server.get_host()
-        host = "127.0.0.1" if host in ("0.0.0.0", "") else host
-        return f"http://{host}:{self.port}"
+        return server_url(self.server)
 
     def close(self) -> None:
         self.player.stop()   # the render thread first: handles used after stop() only warn
@@ -90,6 +88,13 @@ class ResultsViewer:
 
     def __exit__(self, *exc) -> None:
         self.close()
+
+
+def server_url(server: viser.ViserServer) -> str:
+    """The address a local browser opens (a wildcard bind is reached through 127.0.0.1)."""
+    host = server.get_host()
+    host = "127.0.0.1" if host in ("0.0.0.0", "") else host
+    return f"http://{host}:{server.get_port()}"
 
 
 def serve_forever(close) -> None:

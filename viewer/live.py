@@ -20,7 +20,7 @@ from __future__ import annotations
 import logging
 from typing import Any
 
-from .app import DEFAULT_HOST, DEFAULT_PORT, make_server, serve_forever
+from .app import DEFAULT_HOST, DEFAULT_PORT, make_server, serve_forever, server_url
 from .data import as_dataset, geometry_from_dataset
 from .playback import Player
 from .ring import LiveTimeline
@@ -53,7 +53,7 @@ class LiveViewer:
 
     @property
     def url(self) -> str:
-        return f"http://{self.server.get_host()}:{self.port}"
+        return server_url(self.server)
 
     def push(self, chunk: dict) -> bool:
         """``on_chunk`` callback: store the chunk; False once the user pressed "Stop simulation"."""
