@@ -34,10 +34,10 @@ class LumpedSubspan:
 def lump_subspan(line_density_kg_m: float, length_m: float, fractions) -> LumpedSubspan:
     """Lump a uniform sub-span of ``length_m`` at the given fractional positions (strictly increasing)."""
     f = np.asarray(fractions, float)
-    edges = np.concatenate([[0.0], 0.5 * (f[1:] + f[:-1]), [1.0]]) if f.size else np.array([0.0, 1.0])
     if f.size == 0:
         half = 0.5 * line_density_kg_m * length_m
         return LumpedSubspan(f, f.copy(), half, half)
+    edges = np.concatenate([[0.0], 0.5 * (f[1:] + f[:-1]), [1.0]])
     rim_piece = 0.5 * f[0]
     payload_piece = 0.5 * (1.0 - f[-1])
     lower = np.concatenate([[rim_piece], edges[1:-1]])

@@ -60,8 +60,7 @@ def rigid_mmet(p: Parameters, torque_function=None) -> Scene:
 
 
 def _build_rigid(model, p: Parameters, *, motor_mass, cylinders, tube, motor, torque_function=None) -> Scene:
-    scene = new_scene(model, (_build_rigid.__doc__ or ""), p)
-    scene.description = globals()[model].__doc__.strip()
+    scene = new_scene(model, globals()[model].__doc__.strip(), p)
     frame = initial_frame(p)
     d = payload_arm_m(p)
     r_M, L0 = p.motor.radius_m, p.tether.length_m
