@@ -89,10 +89,9 @@ from .orbit import perifocal_to_eci
 from .parameters import Parameters, validate
 from .results import Results
 from .scene import Scene
-from .simulation import Checkpoint, simulate
+from .simulation import Checkpoint, current_states, initial_results, simulate
 
 TWO_PI = 2.0 * math.pi
-REENTRY_MARGIN_M = 100e3          # perigee must stay above Earth radius + 100 km
 MAX_AFTER_ORBITS = 100.0          # cap of after_orbits="longest"
 
 
@@ -388,33 +387,11 @@ def _prepare(scene: Scene) -> Scene:
     return scene
 
 
-def _initial_results(scene: Scene) -> Results:
-    """Results holding only the t = 0 sample (a release of the initial state), assembled as simulate() does."""
-    from .simulation import _assemble_results, _RunState, plan_time_grid
-    if not scene.assembled:
-        scene.assemble()
-    grid = plan_time_grid(scene, 1e-12)
-    t = np.zeros(1)
-    states = _exact_states(scene, 0.0)
-    from .observables import pose_arrays
-    run = _RunState()
-    run.append(0, scalar_observables(states), t, pose_arrays(states))
-    return _assemble_results(scene, grid, run, "complete", "")
-
-
-def _exact_states(scene: Scene, t: float) -> States:
-    """The system's current state (what the solver ended on), decoded."""
-    data = scene.mbs.systemData
-    q = np.asarray(data.GetODE2Coordinates(), float)[None, :]
-    q_t = np.asarray(data.GetODE2Coordinates_t(), float)[None, :]
-    return States(scene, np.array([t]), q, q_t)
-
-
 def _run_to(factory: SceneFactory, params: Parameters, t_end: float, *, resume: str | None, max_step_s,
             progress) -> tuple[Results, Scene]:
     scene = _prepare(factory(params))
     if t_end == 0.0:
-        return _initial_results(scene), scene
+        return initial_results(scene), scene
     results = simulate(scene, t_end / params.orbit.period_s, max_step_s=max_step_s, progress=progress, resume=resume)
     if results.ds.attrs.get("status") != "complete":
         raise MmetError(f"the pre-release run stopped early: {results.ds.attrs.get('status_reason', '')}")
@@ -475,7 +452,7 @@ def simulate_with_release(model_or_scene_factory: str | SceneFactory, params: Pa
     else:
         raise ParameterError("release must be given: ReleaseAt(time_s=...) or ReleaseWhen(psi=..., theta_window=...)")
     t_release = float(pre.t[-1])
-    states = _exact_states(scene, t_release)
+    states = current_states(scene, t_release)
     summary = summarise_release(scene, states, warn=warn)
     summary.update(info)
     bodies = release_bodies(scene, states)
@@ -537,7 +514,7 @@ def _search_and_approach(factory, params, orbits, condition: ReleaseWhen, *, max
         resume = safe if search.safe_time_s is not None else None
         pre, scene = _run_to(factory, params, event.t, resume=resume, max_step_s=max_step_s, progress=progress)
         t_star = float(pre.t[-1])
-        residual, psi_dot, theta = _psi_theta(_exact_states(scene, t_star), search.target)
+        residual, psi_dot, theta = _psi_theta(current_states(scene, t_star), search.target)
         hermite_residual, refined = residual, False
         if abs(residual) > tolerance and psi_dot != 0.0:
             t_new = t_star - residual / psi_dot
@@ -545,7 +522,7 @@ def _search_and_approach(factory, params, orbits, condition: ReleaseWhen, *, max
                 resume = None
             pre, scene = _run_to(factory, params, t_new, resume=resume, max_step_s=max_step_s, progress=progress)
             t_star = float(pre.t[-1])
-            residual, psi_dot, theta = _psi_theta(_exact_states(scene, t_star), search.target)
+            residual, psi_dot, theta = _psi_theta(current_states(scene, t_star), search.target)
             refined = True
     info = dict(release_kind="condition", release_condition=condition.describe(),
                 release_psi_target_rad=search.target, release_psi_residual_rad=residual,
@@ -649,7 +626,7 @@ def summarise_release(scene: Scene, states: States, *, warn: bool = True) -> dic
     out["release_system_mass_kg"] = float(scene.total_mass_kg)
     out["release_rows"] = ",".join(names)
     # Re-entry: every flying body, not only the summary rows (tether mass points fly too).
-    floor = p.orbit.earth_radius_m + REENTRY_MARGIN_M
+    floor = p.orbit.reentry_floor_m
     perigees = {}
     for b in scene.bodies:
         if b.mass_kg > 0.0:

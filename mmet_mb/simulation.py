@@ -263,6 +263,28 @@ def _progress_bar(total_s: float, progress: bool | None, initial: float = 0.0):
     return tqdm(total=total_s, initial=initial, unit="s", unit_scale=True, desc="simulating", leave=False)
 
 
+def current_states(scene: Scene, t: float) -> States:
+    """The system's current state (the initial one, or what the solver ended on), decoded, as time ``t`` (s).
+
+    Assembles the scene first if needed (then it is the initial state).
+    """
+    if not scene.assembled:
+        scene.assemble()
+    data = scene.mbs.systemData
+    q = np.asarray(data.GetODE2Coordinates(), float)[None, :]
+    q_t = np.asarray(data.GetODE2Coordinates_t(), float)[None, :]
+    return States(scene, np.array([float(t)]), q, q_t)
+
+
+def initial_results(scene: Scene) -> Results:
+    """Results holding only the t = 0 sample of the scene, assembled as :func:`simulate` assembles its own."""
+    states = current_states(scene, 0.0)
+    grid = plan_time_grid(scene, 1e-12)
+    run = _RunState()
+    run.append(0, scalar_observables(states), states.t, pose_arrays(states))
+    return _assemble_results(scene, grid, run, "complete", "")
+
+
 def _assemble_results(scene, grid, run: "_RunState", status, reason) -> Results:
     scalar_chunks, pose_chunks, pose_times = run.scalar_chunks, run.pose_chunks, run.pose_times
     if scalar_chunks:

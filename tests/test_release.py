@@ -20,7 +20,7 @@ import pytest
 from mmet_mb import Parameters, Results, build
 from mmet_mb.cli import main
 from mmet_mb.errors import ParameterError
-from mmet_mb.observables import States
+from mmet_mb.simulation import current_states
 from mmet_mb.release import (ReentryWarning, ReleaseAt, ReleaseNotFound, ReleaseWhen, hermite_crossing, in_window,
                              parse_release_when, plot_release_orbits, release_bodies, release_table,
                              simulate_with_release)
@@ -109,10 +109,7 @@ def test_perigee_release_velocities_are_orbital_velocity_plus_minus_spin_times_a
     """At the cut each payload's velocity = facility velocity ± ω·d along the local horizontal (1e-9 relative)."""
     p = Parameters()
     scene = build("dumbbell_mmet", p)
-    scene.assemble()
-    q = np.asarray(scene.mbs.systemData.GetODE2Coordinates())[None]
-    q_t = np.asarray(scene.mbs.systemData.GetODE2Coordinates_t())[None]
-    bodies = {b.name: b for b in release_bodies(scene, States(scene, np.zeros(1), q, q_t))}
+    bodies = {b.name: b for b in release_bodies(scene, current_states(scene, 0.0))}
     r_p, v_per, omega, d = _perigee_state(p)
     horizontal = np.array([0.0, 1.0, 0.0])
     assert np.allclose(bodies["motor"].velocity, v_per * horizontal, rtol=0, atol=1e-9 * v_per)
