@@ -20,6 +20,7 @@ import tomli_w
 from .errors import ParameterError
 
 INF = math.inf
+REENTRY_MARGIN_M = 100e3   # lowest safe perigee altitude: the start orbit's check and the released bodies' re-entry check
 
 
 def _p(default, unit: str, low=None, high=None, *, low_open=False, high_open=False, choices=None, doc=""):
@@ -66,6 +67,11 @@ class OrbitParams:
     def mean_motion(self) -> float:
         """n = 2π/T, rad/s."""
         return 2.0 * math.pi / self.period_s
+
+    @property
+    def reentry_floor_m(self) -> float:
+        """Lowest safe perigee radius: Earth radius + REENTRY_MARGIN_M (100 km), m."""
+        return self.earth_radius_m + REENTRY_MARGIN_M
 
 
 @dataclass
@@ -360,7 +366,7 @@ def _validate_physics(p: Parameters) -> None:
         if any(not 0.0 < x < 1.0 for x in positions) or sorted(positions) != positions or len(set(positions)) != len(positions):
             raise ParameterError("discretisation.positions must be strictly increasing fractions in the open range (0, 1)")
     reach_m = p.motor.radius_m + t.length_m + p.payload.length_m
-    floor_m = o.earth_radius_m + 100e3
+    floor_m = o.reentry_floor_m
     if o.perigee_radius_m - reach_m < floor_m:
         raise ParameterError(
             f"orbit.perigee_radius_m = {o.perigee_radius_m:g} m puts a body below the Earth's surface + 100 km: "
