@@ -17,7 +17,8 @@ import warnings
 import numpy as np
 import pytest
 
-from viewer.app import NonLoopbackHostWarning, ResultsViewer, is_loopback, make_server
+from viewer.app import ResultsViewer
+from viewer.server import NonLoopbackHostWarning, is_loopback, make_server
 from viewer.data import ResultsFileError, ResultsFileNotFoundError
 from mmet_mb.orbit import conic_points as osculating_orbit_points
 from viewer.live import LiveViewer
