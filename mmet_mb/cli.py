@@ -138,7 +138,7 @@ def cmd_view(args) -> int:
 
 
 def cmd_live(args) -> int:
-    from viewer.app import main_live
+    from viewer.live import main_live
     return main_live(args.model, _parameters(args), orbits=args.orbits, host=args.host, port=args.port) or 0
 
 
