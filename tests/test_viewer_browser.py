@@ -3,10 +3,15 @@
 Checks the acceptance criteria of issue 5: the page loads with no request leaving 127.0.0.1 and no
 page error; the GUI labels and the uPlot charts are there; the 3D canvas is not blank (Earth blue
 and orbit yellow pixels); pressing "Playing" moves the time read-out and the picture. The play test
-also writes the README screenshot, docs/viewer_screenshot.png, through the same page. A release run
+captures a screenshot through the same page into the test's temporary directory; it writes the
+README's docs/viewer_screenshot.png only on request:
+
+    MMET_VIEWER_SCREENSHOT=1 python -m pytest -q tests/test_viewer_browser.py -k play
+
+(``MMET_VIEWER_SCREENSHOT=some/path.png`` writes it there instead). A release run
 (issue 7) shows its new payload orbits only past the cut, with no page error from the cut tether.
 
-Never `playwright install`: the browser is /usr/bin/chromium (see shared/notes/viser-findings.md).
+Never `playwright install`: the browser is Debian's /usr/bin/chromium, with software WebGL (SwiftShader).
 """
 
 from __future__ import annotations
@@ -26,7 +31,15 @@ from viewer_support import (BrowserSession, canvas_stats, capture_viewer_screens
 
 pytestmark = [pytest.mark.browser, pytest.mark.timeout(180)]
 
-SCREENSHOT = Path(__file__).resolve().parents[1] / "docs" / "viewer_screenshot.png"
+README_SCREENSHOT = Path(__file__).resolve().parents[1] / "docs" / "viewer_screenshot.png"
+
+
+def screenshot_path(tmp: Path) -> Path:
+    """Where the play test writes its screenshot: the README's only when MMET_VIEWER_SCREENSHOT asks."""
+    wanted = os.environ.get("MMET_VIEWER_SCREENSHOT", "")
+    if wanted in ("", "0"):
+        return tmp / "viewer_screenshot.png"
+    return README_SCREENSHOT if wanted == "1" else Path(wanted)
 T_READOUT = re.compile(r"\bt = ([\d,]+\.\d) s")
 
 
@@ -91,12 +104,12 @@ def test_canvas_shows_earth_and_orbit(session):
     stats = canvas_stats(browser.page)
     assert "SwiftShader" in stats["renderer"]
     assert stats["width"] > 400 and stats["height"] == 800
-    assert stats["colours"] > 10
-    assert stats["blue"] > 0.02, stats      # the Earth
-    assert stats["yellow"] > 5e-4, stats    # the orbit line (2 px wide)
+    assert stats["colours"] > 10            # a blank or one-colour canvas has 1-2 (black sky, glyph)
+    assert stats["blue"] > 0.02, stats      # the Earth: a disc many tens of px wide, > 2 % of 1280x800
+    assert stats["yellow"] > 5e-4, stats    # the orbit line: 2 px wide and > 256 px long, > 5e-4 of the canvas
 
 
-def test_play_moves_time_readout_and_picture(session):
+def test_play_moves_time_readout_and_picture(session, tmp_path):
     viewer, browser = session
     page = browser.page
     t_before = readout_time(page)
@@ -114,7 +127,8 @@ def test_play_moves_time_readout_and_picture(session):
     page.locator("label", has_text="Playing").first.click()   # pause for a steady README picture
     page.wait_for_timeout(800)
     assert viewer.player.gui_playing.value is False
-    assert capture_viewer_screenshot(page, SCREENSHOT).stat().st_size > 20_000
+    # A blank or GUI-only page compresses to a few kB; the scene, panel and plots to well over 100 kB.
+    assert capture_viewer_screenshot(page, screenshot_path(tmp_path)).stat().st_size > 20_000
 
 
 def test_closing_the_browser_does_not_disturb_a_live_run(tmp_path):

@@ -1,9 +1,9 @@
 """Viewer, Python level: the viser server started on a free port with a small results file,
 its scene nodes and GUI elements, playback stepping, live streaming and the error messages.
 
-Truths used: the synthetic run of tests/viewer_support.py (analytic Kepler orbit of SPEC §1,
-rigidly spinning tether, exact body positions on a 4x finer pose grid) and SPEC §1's orbit
-numbers (r_apo = 1.0335e7 m for rp = 6.89e6 m, e = 0.2). Release runs (issue 7): a real
+Truths used: the synthetic run of tests/viewer_support.py (analytic Kepler orbit of the thesis'
+default orbit, rigidly spinning tether, exact body positions on a 4x finer pose grid) and that
+orbit's numbers (r_apo = rp (1 + e) / (1 − e) = 1.0335e7 m for rp = 6.89e6 m, e = 0.2). Release runs (issue 7): a real
 dumbbell_mmet release, checked against the conic equation of its stored elements and against
 the analytic Kepler motion from them (mmet_mb.orbit.kepler_state_at).
 """
@@ -62,7 +62,7 @@ def test_scene_nodes(viewer):
     assert node(viewer, "/world/mmet/mass_points").batched_positions.shape == (10, 3)
     # Two sub-spans of 7 points (rim, 5 mass points, payload face): 6 segments each, none between them.
     assert node(viewer, "/world/mmet/tether").points.shape == (12, 2, 3)
-    # The orbit is the osculating ellipse: its points lie between perigee and apogee (SPEC §1).
+    # The orbit is the osculating ellipse: its points lie between perigee and apogee, rp (1 + e) / (1 − e).
     radii = np.linalg.norm(node(viewer, "/world/orbit").points, axis=1) * SCENE_UNIT_M
     assert radii.min() == pytest.approx(R_PERIGEE, rel=1e-4)
     assert radii.max() == pytest.approx(1.0335e7, rel=1e-4)
@@ -188,6 +188,8 @@ def test_background_loop_runs_and_stops(results_file):
     try:
         v.player.gui_playing.value = True
         time.sleep(0.6)
+        # 30 fps for 0.6 s is 18 frames; 5 leaves room for a loaded 2-core machine and still
+        # proves the thread loops rather than drawing once.
         assert v.player.frames_rendered >= 5 and v.player.render_errors == 0
         assert v.player.t > 0.0
     finally:
@@ -377,10 +379,17 @@ def scrub(v, t: float) -> None:
     v.player.step(0.0)
 
 
-def test_release_orbits_appear_after_the_cut_and_the_tether_hides(release_viewer):
+def test_release_orbits_appear_after_the_cut_and_the_tether_hides(release_viewer, release_file):
+    import xarray as xr
+    with xr.open_dataset(release_file) as ds:
+        attrs = dict(ds.attrs)
     v = release_viewer
     t_release = v.timeline.geometry.release.time_s
-    assert t_release == 2000.0
+    assert t_release == 2000.0                                        # ReleaseAt(2000.0) in the fixture
+    # The read-out as formatted from the stored attributes (radii in km, thousands separated).
+    cut = f"at t = {t_release:,.1f} s"
+    payload1 = (f"payload1 (orange): r_per {attrs['release_payload1_r_per_m'] / 1e3:,.0f} km, "
+                f"r_apo {attrs['release_payload1_r_apo_m'] / 1e3:,.0f} km")
     orbits = [node(v, f"/world/release/orbit_{b}") for b in RELEASE_BODIES]
     tether = node(v, "/world/mmet/tether")
     for t, released in ((t_release - 500.0, False), (t_release, False), (t_release + 1.0, True),
@@ -391,10 +400,10 @@ def test_release_orbits_appear_after_the_cut_and_the_tether_hides(release_viewer
         assert node(v, "/world/orbit").visible is not released, t   # the CoM's orbit gives way to the new ones
         assert np.all(np.isfinite(tether.points)), t                  # NaN never reaches the browser
         readout = v.player.gui_readout.content.replace("**", "")      # as the page shows the markdown
-        assert ("released at t = 2,000.0 s" in readout) is released, readout
-        assert ("release at t = 2,000.0 s" in readout) is not released, readout
+        assert (f"released {cut}" in readout) is released, readout
+        assert (f"release {cut}" in readout) is not released, readout
         if released:
-            assert "payload1 (orange): r_per 7,006 km, r_apo 9,969 km" in readout
+            assert payload1 in readout
             assert "nan" not in readout and "dψ/dt" not in readout     # no tether values after the cut
     assert v.player.render_errors == 0
 

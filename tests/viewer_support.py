@@ -2,8 +2,8 @@
 streaming chunks cut from it, and the Playwright helpers shared by the browser test and the
 README screenshot.
 
-The synthetic run: the centre of mass on the analytic Kepler orbit of SPEC §1 (rp = 6.89e6 m,
-e = 0.2, μ = G·M_E = 6.6742e-11 · 5.975e24), a tether of two 50 km sub-spans spinning at
+The synthetic run: the centre of mass on the analytic Kepler orbit of the thesis' default orbit
+(rp = 6.89e6 m, e = 0.2, μ = G·M_E = 6.6742e-11 · 5.975e24; mmet_mb.parameters.OrbitParams), a tether of two 50 km sub-spans spinning at
 ψ̇ = 5·n relative to the local vertical, five mass points per sub-span, and a small axial
 breathing (±15 m, period 300 s) so consecutive frames differ in more than the spin angle.
 """
@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-MU = 6.6742e-11 * 5.975e24          # m^3/s^2 (SPEC §1)
+MU = 6.6742e-11 * 5.975e24          # m^3/s^2, G·M_E with the thesis' constants
 EARTH_RADIUS = 6.371e6              # m
 R_PERIGEE = 6.89e6                  # m
 ECCENTRICITY = 0.2
@@ -207,7 +207,7 @@ class DrainingClient:
         self._thread.join(2.0)
 
 
-# --- browser helpers (Playwright, Debian chromium; see shared/notes/viser-findings.md) -------------
+# --- browser helpers (Playwright driving Debian's /usr/bin/chromium with software WebGL) -------------
 
 CHROMIUM = "/usr/bin/chromium"
 CHROME_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",

@@ -20,7 +20,7 @@ import viser
 import viser.uplot
 
 # (title, unit, candidate series); a panel appears only if the run has at least one of them.
-PANEL_SPECS: tuple[tuple[str, str, tuple[str, ...]], ...] = (
+PANEL_GROUPS: tuple[tuple[str, str, tuple[str, ...]], ...] = (
     ("Spin rate dψ/dt", "rad/s", ("psi_dot",)),
     ("Tether length", "m", ("L1", "L2", "L_cmd")),
     ("Axial displacement", "m", ("axial_P1", "axial_P2", "axial_m*")),
@@ -65,7 +65,7 @@ def panel_title(title: str, unit: str, factor: float) -> str:
 def panel_layout(available: list[str]) -> list[tuple[str, str, list[str]]]:
     """(title, unit, series) of each panel, only for series the run has."""
     layout = []
-    for title, unit, candidates in PANEL_SPECS:
+    for title, unit, candidates in PANEL_GROUPS:
         names: list[str] = []
         for c in candidates:
             if c.endswith("*"):

@@ -1,8 +1,8 @@
 """The 3D scene: Earth, osculating orbit, CoM trail, ECI axes and the MMET bodies and tether.
 
-Units and frames (see shared/notes/viser-findings.md §4): one scene unit is 1000 km;
-vertex buffers are float32 in the browser, so everything small (bodies, tether) is drawn
-in local coordinates under ``/world/mmet``, a float64 frame placed at the centre of mass.
+Units and frames: one scene unit is 1000 km. Vertex buffers are float32 in the browser (a 1 m
+feature 6.9e6 m from the origin snaps to a 0.5 m grid) while node poses stay float64, so
+everything small (bodies, tether) is drawn in local coordinates under ``/world/mmet``, a float64 frame placed at the centre of mass.
 ``/world`` itself is the floating origin: at (0, 0, 0) in the Earth-centred view and at
 −r_com in the body-centred view, where the tether system is seen at true scale.
 
