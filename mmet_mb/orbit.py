@@ -134,6 +134,35 @@ def kepler_state_at(t, a_m, e, inclination, raan, arg_perigee, true_anomaly0, mu
     return r_pf @ rot.T, v_pf @ rot.T
 
 
+def local_orbit_frame(r, v):
+    """Unit vectors (radial, along_track, normal) of the local orbit frame of state (r, v).
+
+    radial = r/|r|, normal = (r × v)/|r × v| (the orbit normal), along_track = normal × radial (in the
+    orbit plane, ahead of the radius; equal to the velocity direction on a circular orbit). ``r`` and
+    ``v`` may be single vectors (3,) or rows (n, 3); the result has their shape.
+    """
+    r, v = np.asarray(r, float), np.asarray(v, float)
+    radial = r / _norm(r)
+    normal = np.cross(r, v)
+    normal = normal / _norm(normal)
+    return radial, np.cross(normal, radial), normal
+
+
+def _norm(x: np.ndarray):
+    """|x| of a vector, or of each row (kept as a column, so that x / _norm(x) divides row by row)."""
+    return np.linalg.norm(x) if x.ndim == 1 else np.linalg.norm(x, axis=-1, keepdims=True)
+
+
+def spin_angle(psi_inertial, theta):
+    """The spin angle ψ = ψ_in − θ (rad): the tether's in-plane angle from the local outward radial.
+
+    ψ_in is the tether axis' in-plane angle from the perigee direction and θ the true anomaly of the
+    centre of mass, so their difference is measured from the radial through the centre of mass. Both
+    unwrapped or both not, as the caller keeps them; scalars or arrays.
+    """
+    return np.subtract(psi_inertial, theta)
+
+
 def conic_points(r, v, mu, n_points: int = 256, max_radius_m: float | None = None):
     """ECI points (m) of the osculating conic through state (r, v), and whether it is closed.
 
@@ -146,18 +175,36 @@ def conic_points(r, v, mu, n_points: int = 256, max_radius_m: float | None = Non
     if np.linalg.norm(np.cross(r, v)) == 0.0:
         return np.array([r, r]), False
     el = elements_from_state(r, v, mu)
-    rot = perifocal_to_eci(el.inclination, el.raan, el.arg_perigee)
     p = el.specific_angular_momentum**2 / mu
-    if el.e < 1.0:
+    r_max = max_radius_m if max_radius_m is not None else 4.0 * float(np.linalg.norm(r))
+    return _conic(el.a_m, el.e, p, perifocal_to_eci(el.inclination, el.raan, el.arg_perigee), n_points, r_max)
+
+
+def conic_points_from_elements(a_m, e, inclination, raan, arg_perigee, n_points: int = 256,
+                               max_radius_m: float | None = None):
+    """ECI points (m) of the conic with these elements, and whether it is closed; as :func:`conic_points`.
+
+    Open conics (e > 1, a < 0) run out to ``max_radius_m`` (default 4 × the perigee radius). A parabola
+    (e = 1) has no finite a: pass its state to :func:`conic_points` instead.
+    """
+    if e == 1.0:
+        raise ValueError("conic_points_from_elements: e = 1 (a parabola) has no semi-major axis; use conic_points")
+    p = a_m * (1.0 - e * e)
+    r_max = max_radius_m if max_radius_m is not None else 4.0 * p / (1.0 + e)
+    return _conic(a_m, e, p, perifocal_to_eci(inclination, raan, arg_perigee), n_points, r_max)
+
+
+def _conic(a_m, e, p, rot, n_points, r_max):
+    """Points of a conic (semi-latus rectum p, m) in its perifocal plane, rotated to ECI by ``rot``."""
+    if e < 1.0:
         E = np.linspace(0.0, 2.0 * np.pi, n_points, endpoint=False)
-        x = el.a_m * (np.cos(E) - el.e)
-        y = el.a_m * math.sqrt(1.0 - el.e**2) * np.sin(E)
+        x = a_m * (np.cos(E) - e)
+        y = a_m * math.sqrt(1.0 - e**2) * np.sin(E)
         closed = True
     else:
-        r_max = max_radius_m if max_radius_m is not None else 4.0 * float(np.linalg.norm(r))
-        nu_max = np.arccos(np.clip((p / r_max - 1.0) / el.e, -1.0, 1.0))
+        nu_max = np.arccos(np.clip((p / r_max - 1.0) / e, -1.0, 1.0))
         nu = np.linspace(-nu_max, nu_max, n_points)
-        radius = p / (1.0 + el.e * np.cos(nu))
+        radius = p / (1.0 + e * np.cos(nu))
         x, y = radius * np.cos(nu), radius * np.sin(nu)
         closed = False
     return np.stack([x, y, 0.0 * x], axis=-1) @ rot.T, closed

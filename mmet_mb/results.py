@@ -3,14 +3,13 @@
 from __future__ import annotations
 
 import datetime as _dt
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 import xarray as xr
 
 from .errors import MmetError
+from .files import atomic_write
 from .parameters import Parameters
 from .scene import Scene
 
@@ -124,23 +123,10 @@ class Results:
 
     # -- files -----------------------------------------------------------------------------------------
     def save(self, path: str | Path) -> Path:
-        """Write compressed NetCDF atomically: a temporary file in the same folder, then a rename."""
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
+        """Write compressed NetCDF atomically (:func:`mmet_mb.files.atomic_write`)."""
         encoding = {name: {"zlib": True, "complevel": 4} for name, v in self.ds.data_vars.items()
                     if v.dtype.kind == "f"}
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-        os.close(fd)
-        try:
-            self.ds.to_netcdf(tmp, engine=NETCDF_ENGINE, encoding=encoding)
-            umask = os.umask(0)
-            os.umask(umask)
-            os.chmod(tmp, 0o666 & ~umask)   # mkstemp creates 0600; give the file the usual mode
-            os.replace(tmp, path)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
-        return path
+        return atomic_write(path, lambda tmp: self.ds.to_netcdf(tmp, engine=NETCDF_ENGINE, encoding=encoding))
 
     @classmethod
     def load(cls, path: str | Path) -> "Results":
