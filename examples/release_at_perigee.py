@@ -18,7 +18,8 @@ import argparse
 import math
 
 from mmet_mb import Parameters
-from mmet_mb.release import ReleaseWhen, plot_release_orbits, release_table, simulate_with_release
+from mmet_mb.figures import plot_release_orbits
+from mmet_mb.release import ReleaseWhen, release_table, simulate_with_release
 from mmet_mb.results import Results
 
 

@@ -116,7 +116,7 @@ def cmd_figures(args) -> int:
     from .figures import plot_comparison, write_figures
     from .results import Results
     if args.all:
-        from .figure_set import write_figure_set
+        from .figures import write_figure_set
         index = write_figure_set(args.out, args.orbits, progress=False if args.no_progress else None)
         print(f"figure set → {index}")
         return 0

@@ -12,7 +12,7 @@ import pytest
 
 from mmet_mb.control import FuzzyController, HybridFSMC, SkyhookSMC
 from mmet_mb.control.flc import RULE_TABLE, TERMS
-from mmet_mb.control.plots import plot_control_surface, plot_membership_functions
+from mmet_mb.figures import plot_control_surface, plot_membership_functions
 
 NB, ZE, PB = TERMS.index("NB"), TERMS.index("ZE"), TERMS.index("PB")
 

@@ -21,9 +21,9 @@ from mmet_mb import Parameters, Results, build
 from mmet_mb.cli import main
 from mmet_mb.errors import ParameterError
 from mmet_mb.simulation import current_states
+from mmet_mb.figures import plot_release_orbits
 from mmet_mb.release import (ReentryWarning, ReleaseAt, ReleaseNotFound, ReleaseWhen, hermite_crossing, in_window,
-                             parse_release_when, plot_release_orbits, release_bodies, release_table,
-                             simulate_with_release)
+                             parse_release_when, release_bodies, release_table, simulate_with_release)
 from mmet_mb.builders.rigid import payload_arm_m
 
 TWO_PI = 2 * math.pi

@@ -1,5 +1,5 @@
-"""Figures of the FLC: membership functions (thesis Figs 8.8, 8.9, 8.13) and
-the control surface (Fig. 8.10).
+"""Figures of the controllers: the FLC's membership functions (thesis Figs 8.8, 8.9, 8.13) and control
+surface (Fig. 8.10), and controlled runs compared with each other and the uncontrolled one (Figs 9.6–9.11).
 
 Built on ``matplotlib.figure.Figure`` with the Agg canvas, never pyplot, so
 importing this module does not change anyone's backend or open windows.
@@ -12,7 +12,8 @@ from pathlib import Path
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from .flc import FuzzyController
+from ..control.flc import FuzzyController
+from ..results import Results
 
 # variable -> (thesis figure, axis label of the physical quantity, gain attribute)
 _VARIABLES = {
@@ -83,3 +84,46 @@ def plot_control_surface(flc: FuzzyController, path: str | Path, n: int = 51,
     ax.set_ylabel("ec (rad/s)")
     ax.set_title("FLC control surface (cf. thesis Fig. 8.10)", fontsize="medium")
     return _save(fig, path)
+
+
+COMPARISON_NUMBERS = {  # thesis ch. 9: controllers compared (Tn = 4.01 / 400.01)
+    ("psi", 4.01): "9.6", ("psi", 400.01): "9.7", ("psi_dot", 4.01): "9.9", ("psi_dot", 400.01): "9.10",
+}
+
+
+def _label(results: Results) -> str:
+    controller = results.ds.attrs.get("controller", "none")
+    names = {"none": "uncontrolled", "flc": "FLC (β = 1)", "smc": "SkyhookSMC (β = 0)"}
+    return names.get(controller, f"FSMC (β = {results.ds.attrs.get('beta', 0.5):g})")
+
+
+def plot_comparison(runs: list[Results], out_dir: str | Path) -> list[Path]:
+    """The controllers against each other and the uncontrolled baseline (thesis Figs. 9.6–9.11):
+    tracking error, spin rate, commanded length and the payload's axial displacement."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    orbits = float(runs[0].orbits[-1])
+    written = []
+    for quantity, ylabel in (("e", "e = ψ_ref − ψ_in [rad]"), ("psi", "ψ [rad]"), ("psi_dot", "ψ̇ [rad/s]"),
+                             ("L_cmd", "L_cmd [km]"), ("axial_P1", "axial_P1 [m]")):
+        present = [r for r in runs if quantity in r]
+        if not present:
+            continue
+        fig = Figure(figsize=(7.0, 3.8), dpi=110)
+        ax = fig.add_subplot()
+        scale = 1e-3 if quantity == "L_cmd" else 1.0
+        for r in present:
+            ax.plot(r.orbits, r[quantity].values * scale, lw=0.8, label=_label(r))
+        number = COMPARISON_NUMBERS.get((quantity, round(orbits, 2)))
+        prefix = f"Fig. {number} analogue: " if number else ""
+        ax.set_title(f"{prefix}{runs[0].model}, controllers compared (Tn = {orbits:g})", fontsize=9)
+        ax.set_xlabel("Tn [orbits]")
+        ax.set_ylabel(ylabel)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        name = f"fig_{number.replace('.', '_')}_" if number else ""
+        path = out / f"{name}compare_{runs[0].model}_Tn{orbits:g}_{quantity}.png"
+        fig.savefig(path)
+        written.append(path)
+    return written

@@ -10,11 +10,13 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from .builders import MODELS, build
-from .figures import plot_comparison, write_figures
-from .parameters import Parameters
-from .results import Results, ResultsFileError
-from .simulation import simulate
+from ..builders import MODELS, build
+from ..control.flc import FuzzyController
+from ..parameters import Parameters
+from ..results import Results, ResultsFileError
+from ..simulation import simulate
+from .control import plot_comparison, plot_control_surface, plot_membership_functions
+from .thesis import write_figures
 
 THESIS_MODELS = ["dumbbell_tether", "dumbbell_mmet", "cylindrical_mmet", "rigid_mmet", "massless_axial",
                  "massless_axial_torsional", "massless_flexible", "discrete_axial", "discrete_axial_torsional",
@@ -66,8 +68,6 @@ def write_figure_set(out_dir: str | Path, orbits: float = 4.01, base: Parameters
 
 
 def _controller_design_figures(p: Parameters, out: Path) -> list[Path]:
-    from .control.flc import FuzzyController
-    from .control.plots import plot_control_surface, plot_membership_functions
     flc = FuzzyController(K_e=p.control.K_e, K_ec=p.control.K_ec, K_u=p.control.K_u)
     return [plot_membership_functions(flc, out / "fig_8_8_membership_e.png", "e"),
             plot_membership_functions(flc, out / "fig_8_9_membership_ec.png", "ec"),

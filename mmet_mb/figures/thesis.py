@@ -1,4 +1,4 @@
-"""The thesis' figure set for a run, as PNGs named after the thesis' figure numbers.
+"""The thesis' figures of one run, as PNGs named after the thesis' figure numbers.
 
 ``FIGURES`` is the thesis' List of Figures (ch. 3–9) as data: for each model (or controller, ch. 8–9)
 which observable(s) a figure shows at which Tn. :func:`write_figures` draws every figure a results
@@ -10,13 +10,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-import matplotlib
 import numpy as np
+from matplotlib.figure import Figure   # Agg canvas; no pyplot global state
 
-matplotlib.use("Agg")
-from matplotlib.figure import Figure  # noqa: E402
-
-from .results import Results  # noqa: E402
+from ..results import Results
+from ..tether_potential import plot_potential_comparison
+from .release import plot_release_orbits
 
 # Plot quantity → (y label, caption words, transform of the results). A transform gets the Results and
 # returns (x, y) arrays or None when the run lacks the data.
@@ -223,54 +222,9 @@ def write_figures(results: Results, out_dir: str | Path, *, controller_only: boo
     if controller_only:
         return written
     if "release_time_s" in results.ds.attrs:
-        from .release import plot_release_orbits
         written.append(Path(plot_release_orbits(results, out / f"release_orbits_{stem}.png")))
     if results.model == "rigid_mmet":
-        from .tether_potential import plot_potential_comparison
         for number, path in zip(("3_47", "3_48"), plot_potential_comparison(out)):
             path = Path(path)
             written.append(path.rename(path.with_name(f"fig_{number}_{path.name}")))
-    return written
-
-
-COMPARISON_NUMBERS = {  # thesis ch. 9: controllers compared (Tn = 4.01 / 400.01)
-    ("psi", 4.01): "9.6", ("psi", 400.01): "9.7", ("psi_dot", 4.01): "9.9", ("psi_dot", 400.01): "9.10",
-}
-
-
-def _label(results: Results) -> str:
-    controller = results.ds.attrs.get("controller", "none")
-    names = {"none": "uncontrolled", "flc": "FLC (β = 1)", "smc": "SkyhookSMC (β = 0)"}
-    return names.get(controller, f"FSMC (β = {results.ds.attrs.get('beta', 0.5):g})")
-
-
-def plot_comparison(runs: list[Results], out_dir: str | Path) -> list[Path]:
-    """The controllers against each other and the uncontrolled baseline (thesis Figs. 9.6–9.11):
-    tracking error, spin rate, commanded length and the payload's axial displacement."""
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    orbits = float(runs[0].orbits[-1])
-    written = []
-    for quantity, ylabel in (("e", "e = ψ_ref − ψ_in [rad]"), ("psi", "ψ [rad]"), ("psi_dot", "ψ̇ [rad/s]"),
-                             ("L_cmd", "L_cmd [km]"), ("axial_P1", "axial_P1 [m]")):
-        present = [r for r in runs if quantity in r]
-        if not present:
-            continue
-        fig = Figure(figsize=(7.0, 3.8), dpi=110)
-        ax = fig.add_subplot()
-        scale = 1e-3 if quantity == "L_cmd" else 1.0
-        for r in present:
-            ax.plot(r.orbits, r[quantity].values * scale, lw=0.8, label=_label(r))
-        number = COMPARISON_NUMBERS.get((quantity, round(orbits, 2)))
-        prefix = f"Fig. {number} analogue: " if number else ""
-        ax.set_title(f"{prefix}{runs[0].model}, controllers compared (Tn = {orbits:g})", fontsize=9)
-        ax.set_xlabel("Tn [orbits]")
-        ax.set_ylabel(ylabel)
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
-        fig.tight_layout()
-        name = f"fig_{number.replace('.', '_')}_" if number else ""
-        path = out / f"{name}compare_{runs[0].model}_Tn{orbits:g}_{quantity}.png"
-        fig.savefig(path)
-        written.append(path)
     return written

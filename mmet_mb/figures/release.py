@@ -1,0 +1,79 @@
+"""The orbits after a release: the Earth, the osculating conics at the cut and the payloads' tracks."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+from matplotlib.figure import Figure   # Agg canvas; no pyplot global state
+from matplotlib.patches import Circle
+
+from ..orbit import perifocal_to_eci
+from ..release.summary import release_summary
+from ..results import Results
+
+
+def plot_release_orbits(results: Results, path: str | Path) -> Path:
+    """PNG of the Earth and the osculating orbits at release (facility, both payloads, pre-release system),
+    drawn in the pre-release orbital plane, with the post-release tracks of the payloads."""
+    s = release_summary(results)
+    p = results.params
+    mu = s["release_mu"]
+    plane = perifocal_to_eci(p.orbit.inclination_rad, p.orbit.raan_rad, p.orbit.arg_perigee_rad)
+    fig = Figure(figsize=(7, 7))
+    ax = fig.add_subplot()
+    R_E = p.orbit.earth_radius_m / 1e3
+    ax.add_patch(Circle((0, 0), R_E, color="#9cc3e6", zorder=0, label="Earth"))
+    ax.add_patch(Circle((0, 0), s["release_perigee_floor_m"] / 1e3, fill=False, ls=":", color="0.5",
+                            label="Earth radius + 100 km"))
+    styles = {"system": ("0.4", "--"), "facility": ("k", "-"), "payload1": ("tab:red", "-"), "payload2": ("tab:blue", "-")}
+    extent = R_E
+    for key in str(s["release_rows"]).split(","):
+        el = {k: s[f"release_{key}_{k}"] for k in ("a_m", "e", "i_rad", "raan_rad", "argp_rad", "nu_rad")}
+        points = _conic_points(el, mu)
+        xy = points @ plane[:, :2] / 1e3
+        color, ls = styles.get(key, ("0.5", "-"))
+        label = "pre-release orbit (system CoM)" if key == "system" else f"{key} (a = {el['a_m'] / 1e3:.0f} km, e = {el['e']:.4f})"
+        ax.plot(xy[:, 0], xy[:, 1], color=color, ls=ls, lw=1.0, label=label)
+        extent = max(extent, np.abs(xy).max())
+    if "body_position" in results:
+        t_pose = results["t_pose"].values
+        after = t_pose >= s["release_time_s"]
+        for key in ("payload1", "payload2"):
+            if key in results.ds["body"].values and after.sum() > 1:
+                track = results["body_position"].sel(body=key).values[after] @ plane[:, :2] / 1e3
+                ax.plot(track[:, 0], track[:, 1], ".", ms=2, color=styles[key][0], alpha=0.6)
+    r_rel = _conic_points({k: s[f"release_system_{k}"] for k in ("a_m", "e", "i_rad", "raan_rad", "argp_rad", "nu_rad")},
+                          mu, at_nu=True) @ plane[:, :2] / 1e3
+    ax.plot(r_rel[:, 0], r_rel[:, 1], "k*", ms=10, label="release point")
+    lim = 1.08 * extent
+    ax.set_xlim(-lim, lim)
+    ax.set_ylim(-lim, lim)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (perigee direction) [km]")
+    ax.set_ylabel("y [km]")
+    ax.set_title(f"{results.model}: orbits after release at t = {s['release_time_s']:.1f} s "
+                 f"(Tn = {s['release_orbits']:.4f})", fontsize=9)
+    ax.legend(fontsize=7, loc="upper right")
+    ax.grid(alpha=0.3)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120, bbox_inches="tight")
+    return path
+
+
+def _conic_points(el: dict, mu: float, n: int = 721, at_nu: bool = False) -> np.ndarray:
+    """ECI points of the osculating conic (ellipse, or the hyperbola out to 4 a-lengths); at_nu: the body's point."""
+    a, e = el["a_m"], el["e"]
+    p = a * (1.0 - e * e)
+    if at_nu:
+        nu = np.array([el["nu_rad"]])
+    elif e < 1.0:
+        nu = np.linspace(-math.pi, math.pi, n)
+    else:
+        nu_max = math.acos(-1.0 / e) * 0.97
+        nu = np.linspace(-nu_max, nu_max, n)
+    r = p / (1.0 + e * np.cos(nu))
+    rot = perifocal_to_eci(el["i_rad"], el["raan_rad"], el["argp_rad"])
+    return np.stack([r * np.cos(nu), r * np.sin(nu), 0.0 * nu], axis=1) @ rot.T

@@ -1,0 +1,83 @@
+"""One :class:`Results` over the whole release run: the pre-release samples, then the free flight's."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..results import Results
+from ..scene import Scene
+from .condition import TWO_PI
+
+
+UNITS = {"eps_payload1": "J/kg", "eps_payload2": "J/kg", "eps_facility": "J/kg",
+         "h_payload1": "m^2/s", "h_payload2": "m^2/s", "h_facility": "m^2/s"}
+
+
+def _hold(name: str) -> bool:
+    """Accumulated work and dissipation (W_motor, W_reel, E_dissipated) stay at their release values."""
+    return name.startswith("W_") or name == "E_dissipated"
+
+
+def _zero(name: str) -> bool:
+    """Powers and the elastic energy are 0 after the cut: no motor, no reel, no tether."""
+    return name.startswith("P_") or name == "E_elastic"
+
+
+def merge(pre: Results, post: Results, t_release: float, scene: Scene, summary: dict, after: float) -> Results:
+    a, b = pre.ds, post.ds
+    n_post, np_post = b.sizes["t"] - 1, b.sizes["t_pose"] - 1       # the first post sample repeats the release
+    t = np.concatenate([a["t"].values, b["t"].values[1:] + t_release])
+    t_pose = np.concatenate([a["t_pose"].values, b["t_pose"].values[1:] + t_release])
+    ds = a.drop_dims(["t", "t_pose"])
+    ds = ds.assign_coords(t=("t", t, {"units": "s"}), t_pose=("t_pose", t_pose, {"units": "s"}))
+    for name, var in a.data_vars.items():
+        if "t" in var.dims:
+            values = var.values
+            if name in b:
+                after_values = b[name].values[1:]
+                if name == "theta":   # keep the unwrapped branch
+                    after_values = after_values + TWO_PI * round((values[-1] - b[name].values[0]) / TWO_PI)
+            elif _hold(name):
+                after_values = np.repeat(values[-1:], n_post, axis=0)
+            elif _zero(name):
+                after_values = np.zeros((n_post,) + values.shape[1:])
+            else:
+                after_values = np.full((n_post,) + values.shape[1:], np.nan)
+            ds[name] = (var.dims, np.concatenate([values, after_values]), dict(var.attrs))
+    for name in b.data_vars:    # only in the free flight (none today, but keep whatever it adds)
+        if "t" in b[name].dims and name not in ds:
+            values = b[name].values
+            ds[name] = (b[name].dims, np.concatenate([np.full((a.sizes["t"],) + values.shape[1:], np.nan), values[1:]]))
+    bodies = list(a["body"].values)
+    flying = list(b["body"].values)
+    for name in ("body_position", "body_quaternion"):
+        pre_values = a[name].transpose("t_pose", "body", ...).values
+        post_values = np.empty((np_post,) + pre_values.shape[1:])
+        for j, body in enumerate(bodies):
+            if body in flying:
+                post_values[:, j] = b[name].sel(body=body).transpose("t_pose", ...).values[1:]
+            elif name == "body_position":      # massless marker: follows the CoM of the flying bodies
+                m = b["body_mass"].values
+                positions = b["body_position"].transpose("t_pose", "body", "xyz").values[1:]
+                post_values[:, j] = np.einsum("b,nbi->ni", m, positions) / m.sum()
+            else:
+                post_values[:, j] = pre_values[-1, j]
+        ds[name] = (("t_pose", "body", a[name].dims[-1]), np.concatenate([pre_values, post_values]), dict(a[name].attrs))
+    if "tether_position" in a:
+        values = a["tether_position"].transpose("t_pose", "tether_point", "xyz").values
+        ds["tether_position"] = (("t_pose", "tether_point", "xyz"),
+                                 np.concatenate([values, np.full((np_post,) + values.shape[1:], np.nan)]),
+                                 dict(a["tether_position"].attrs))
+    for name, unit in UNITS.items():
+        if name in ds:
+            ds[name].attrs["units"] = unit
+    status = a.attrs.get("status", "complete")
+    after_status = b.attrs.get("status", "complete")
+    ds.attrs.update(summary)
+    ds.attrs.update(after_orbits=after, after_step_s=b.attrs["step_s"], after_sample_interval_s=b.attrs["sample_interval_s"],
+                    after_status=after_status, after_status_reason=b.attrs.get("status_reason", ""),
+                    after_model=b.attrs.get("model", "free_flight"),
+                    requested_end_time_s=t_release + float(b.attrs["requested_end_time_s"]),
+                    status=status if status != "complete" else after_status,
+                    interrupted=int(after_status == "interrupted" or status == "interrupted"))
+    return Results(ds)
