@@ -29,8 +29,8 @@ SECTION = "## Flexible models (issue 3)"
 
 CASE = r"""
 import json, os, resource, sys, time, warnings
-import numpy as np
 from mmet_mb import Parameters, build, simulate
+from mmet_mb.energy import audit_deviation_J
 model, orbits, out = sys.argv[1], float(sys.argv[2]), sys.argv[3]
 points, stiffness = int(sys.argv[4]), float(sys.argv[5])
 p = Parameters()
@@ -47,11 +47,10 @@ if out != "-":
     r.save(out)
     size = os.path.getsize(out) / 1e6
 d = r.ds
-audit = (d.E_kin + d.E_grav + d.E_elastic - d.W_motor - d.W_reel + d.E_dissipated).values
 steps = r.t[-1] / d.attrs["step_s"]
 print(json.dumps(dict(wall=wall, cpu=cpu, sim=float(r.t[-1]), steps=steps, step=d.attrs["step_s"],
                       rss_MB=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, size_MB=size,
-                      audit_J=float(np.abs(audit - audit[0]).max()), stress=float(d.attrs["stress_peak_Pa"]),
+                      audit_J=audit_deviation_J(r), stress=float(d.attrs["stress_peak_Pa"]),
                       dofs=len(scene.mbs.systemData.GetODE2Coordinates()))))
 """
 

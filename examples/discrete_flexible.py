@@ -12,9 +12,8 @@ from __future__ import annotations
 
 import argparse
 
-import numpy as np
-
 from mmet_mb import Parameters, build, simulate
+from mmet_mb.energy import audit_deviation_J
 
 
 def main(orbits: float = 0.25, points: int = 5, alpha_rad: float = 0.01) -> dict:
@@ -23,7 +22,6 @@ def main(orbits: float = 0.25, points: int = 5, alpha_rad: float = 0.01) -> dict
     params.initial.alpha_rad = alpha_rad
     results = simulate(build("discrete_flexible", params), orbits)
     d = results.ds
-    audit = (d.E_kin + d.E_grav + d.E_elastic - d.W_motor - d.W_reel + d.E_dissipated).values
 
     def span(name: str) -> tuple[float, float]:
         return float(d[name].min()), float(d[name].max())
@@ -35,7 +33,7 @@ def main(orbits: float = 0.25, points: int = 5, alpha_rad: float = 0.01) -> dict
         "twist of P1 relative to the rotor [rad]": span("torsion_P1"),
         "peak stress / tensile strength": d.attrs["stress_peak_Pa"] / params.tether.tensile_strength_Pa,
         "energy dissipated by the dampers [J]": float(d.E_dissipated[-1]),
-        "energy audit, largest deviation [J]": float(np.abs(audit - audit[0]).max()),
+        "energy audit, largest deviation [J]": audit_deviation_J(results),
     }
     for key, value in summary.items():
         print(f"{key:>50}: {value}")

@@ -13,9 +13,8 @@ from __future__ import annotations
 import argparse
 import math
 
-import numpy as np
-
 from mmet_mb import Parameters, build, simulate
+from mmet_mb.energy import audit_deviation_J
 
 
 def main(orbits: float = 0.5, reel_fraction: float = 0.01, reel_start_s: float = 500.0,
@@ -31,7 +30,6 @@ def main(orbits: float = 0.5, reel_fraction: float = 0.01, reel_start_s: float =
     scene = build("massless_axial", params, length_command=length_command)
     results = simulate(scene, orbits)
     d = results.ds
-    audit = (d.E_kin + d.E_grav + d.E_elastic - d.W_motor - d.W_reel + d.E_dissipated).values
     summary = {
         "spin rate relative to the local vertical, start [rad/s]": float(d.psi_dot[0]),
         "spin rate relative to the local vertical, end [rad/s]": float(d.psi_dot[-1]),
@@ -39,7 +37,7 @@ def main(orbits: float = 0.5, reel_fraction: float = 0.01, reel_start_s: float =
         "axial stretch of payload 1, start / end [m]": (float(d.axial_P1[0]), float(d.axial_P1[-1])),
         "largest tension [N]": float(d.tension_max.max()),
         "work done by the reel [J]": float(d.W_reel[-1]),
-        "energy audit, largest deviation [J]": float(np.abs(audit - audit[0]).max()),
+        "energy audit, largest deviation [J]": audit_deviation_J(results),
     }
     for key, value in summary.items():
         print(f"{key:>55}: {value}")

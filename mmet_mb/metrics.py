@@ -1,6 +1,6 @@
 """Per-run metrics (one number each) for sweep summaries, computed from a run's :class:`Results`.
 
-Every metric reads only the time series the results hold (SPEC §4); a metric whose inputs a model lacks
+Every metric reads only the time series the results hold (docs/results_schema.md); a metric whose inputs a model lacks
 is absent from the dict, not zero or NaN. Averages are over the samples (the grid is uniform except,
 possibly, a shorter last interval).
 
@@ -13,9 +13,10 @@ possibly, a shorter last interval).
 | ``axial_P1_rms``, ``axial_P2_rms`` | m | ``axial_P1``, ``axial_P2`` | RMS axial oscillation about the running mean |
 | ``reel_travel`` | m | ``L_cmd`` | total reel travel Σ abs(ΔL_cmd) of one sub-span |
 | ``reel_rate_max`` | m/s | ``L_cmd`` | largest abs(ΔL_cmd/Δt) between samples |
-| ``energy_drift`` | 1 | energy audit | max abs(A − A₀) / abs(E_kin₀), with A below |
+| ``energy_drift`` | 1 | energy audit | max abs(A − A₀) / abs(E_kin₀) |
 
-A = E_kin + E_grav + E_elastic − W_motor + E_dissipated, of the terms the results have (E_kin required).
+A is the energy audit of :mod:`mmet_mb.energy` (E_kin + E_grav + E_elastic + E_dissipated − W_motor − W_reel,
+of the terms the results have; E_kin required and nonzero at t = 0).
 θ̇ is the results' ``theta_dot`` (:mod:`mmet_mb.observables`).
 ``reel_rate_max`` sees the command only at the samples: when the control period is shorter than the
 sample interval it is a lower bound on the reel's true peak rate (the rate limit bounds it from above).
@@ -26,6 +27,7 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
+from .energy import energy_drift
 
 METRICS: dict[str, tuple[str, str]] = {
     "psi_dot_end": ("rad/s", "spin rate relative to the local vertical at the end"),
@@ -39,9 +41,6 @@ METRICS: dict[str, tuple[str, str]] = {
     "reel_rate_max": ("m/s", "largest sampled reel rate |dL_cmd/dt|"),
     "energy_drift": ("1", "energy audit: max |A - A0| / |E_kin0|"),
 }
-
-# Terms of the energy audit A and their signs: A is constant when the model's energy books balance.
-ENERGY_AUDIT = (("E_kin", 1.0), ("E_grav", 1.0), ("E_elastic", 1.0), ("W_motor", -1.0), ("E_dissipated", 1.0))
 
 
 def run_metrics(results) -> dict[str, float]:
@@ -79,8 +78,7 @@ def run_metrics(results) -> dict[str, float]:
         out["reel_rate_max"] = float(np.max(np.abs(dL / np.diff(t)))) if len(t) > 1 else 0.0
     E_kin = series("E_kin")
     if E_kin is not None and E_kin[0] != 0.0:
-        audit = sum(sign * series(name) for name, sign in ENERGY_AUDIT if series(name) is not None)
-        out["energy_drift"] = float(np.max(np.abs(audit - audit[0])) / abs(E_kin[0]))
+        out["energy_drift"] = energy_drift(ds)
     return out
 
 

@@ -39,3 +39,12 @@ def test_beta_sweep_example(tmp_path):
     table = pd.read_csv(tmp_path / "summary.csv").set_index("control.controller")
     for controller in ("flc", "fsmc", "smc"):
         assert table.loc[controller, "e_rms"] < table.loc["none", "e_rms"]
+
+
+def test_massless_axial_example_balances_the_reel_work():
+    """The 1 % reel-in of the example: the energy audit (reel work included) closes to 1e-3 of the reel's
+    work, the bound of test_energy_audit (RK44's truncation error in the integrated powers)."""
+    summary = load("massless_axial").main(0.3)
+    W_reel = abs(summary["work done by the reel [J]"])
+    assert W_reel > 0.0
+    assert summary["energy audit, largest deviation [J]"] < 1e-3 * W_reel

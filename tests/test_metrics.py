@@ -22,7 +22,8 @@ def dataset(t, **series) -> xr.Dataset:
 
 
 def test_absent_inputs_give_absent_metrics():
-    """SPEC §4: quantities a model lacks are absent, not zero — and so are the metrics built on them."""
+    """Quantities a model lacks are absent, not zero (docs/results_schema.md) — and so are the metrics
+    built on them."""
     t = np.linspace(0.0, 10.0, 11)
     assert run_metrics(dataset(t, R=np.full(11, R_ORBIT))) == {}
     assert run_metrics(dataset([], psi_dot=[])) == {}
@@ -93,6 +94,17 @@ def test_energy_audit_drift():
     full = dataset(t, E_kin=1e6 + W - exchange - 5.0 * t, E_grav=-5e6 + 0 * t, W_motor=W,
                    E_elastic=exchange, E_dissipated=5.0 * t)
     assert run_metrics(full)["energy_drift"] == pytest.approx(0.0, abs=1e-15)
+
+
+def test_energy_audit_counts_the_reel_work():
+    """The reel hauling the tether in does work W_reel on the system, which shows as kinetic and elastic
+    energy: the books balance (drift 0). Without W_reel in the audit, this run would read 2 kJ / 1 MJ = 2e-3."""
+    t = np.linspace(0.0, 100.0, 101)
+    W_reel = 20.0 * t
+    reeling = dataset(t, E_kin=1e6 + 0.75 * W_reel, E_elastic=0.25 * W_reel, W_reel=W_reel)
+    assert run_metrics(reeling)["energy_drift"] == pytest.approx(0.0, abs=1e-15)
+    leaking = dataset(t, E_kin=1e6 + 0.75 * W_reel, E_elastic=0.25 * W_reel - 3.0 * t, W_reel=W_reel)
+    assert run_metrics(leaking)["energy_drift"] == pytest.approx(3e-4, rel=1e-12)   # 300 J / 1 MJ
 
 
 def test_metrics_of_a_real_run_are_consistent():
