@@ -1,4 +1,4 @@
-"""Lumping a tether sub-span into mass points (thesis §3.6.2, ch. 5–7; SPEC.md §2 "Discretisation").
+"""Lumping a tether sub-span into mass points (thesis §3.6.2, ch. 5–7; docs/model.md).
 
 Each interior point carries the tube between the midpoints to its neighbours; the two end pieces go
 to the rotor and to the payload, so the total mass is exact. With equal spacing ℓ = L0/(N+1) this is

@@ -13,13 +13,23 @@ import numpy as np
 from exudyn.itemInterface import ObjectConnectorGravity, VObjectConnectorGravity
 
 
-def cylinder_inertia(mass_kg: float, radius_m: float, length_m: float, axis: int) -> np.ndarray:
-    """Inertia tensor (kg m^2) of a solid cylinder about its centre, symmetry axis along local ``axis``."""
+def cylinder_inertia(mass_kg: float, radius_m: float, length_m: float, axis) -> np.ndarray:
+    """Inertia tensor (kg m^2) of a solid cylinder about its centre; symmetry axis along local ``axis``
+    (0, 1, 2) or along the direction ``axis`` (a 3-vector).
+
+    J = J_t (I − a aᵀ) + J_a a aᵀ with J_a = ½ m r², J_t = m (3r² + h²)/12: exactly diagonal for a
+    coordinate axis.
+    """
+    if isinstance(axis, (int, np.integer)):
+        a = np.zeros(3)
+        a[axis] = 1.0
+    else:
+        a = np.asarray(axis, float)
+        a = a / np.linalg.norm(a)
     axial = 0.5 * mass_kg * radius_m**2
     transverse = mass_kg * (3.0 * radius_m**2 + length_m**2) / 12.0
-    diag = np.full(3, transverse)
-    diag[axis] = axial
-    return np.diag(diag)
+    along = np.outer(a, a)
+    return transverse * (np.eye(3) - along) + axial * along
 
 
 def point_mass_inertia(mass_kg: float, position) -> np.ndarray:

@@ -1,4 +1,4 @@
-"""Observables of SPEC §4, computed (vectorised over samples) from recorded system coordinates.
+"""The observables of docs/model.md, computed (vectorised over samples) from recorded system coordinates.
 
 Every consumer reads these through :class:`mmet_mb.results.Results`; nothing else re-derives them.
 The raw inputs are the ODE2 coordinates q and velocities q̇ at each sample: a node's position is its
@@ -75,7 +75,7 @@ def _unit(v):
 
 
 def scalar_observables(states: States) -> dict[str, np.ndarray]:
-    """The time series of SPEC §4 that this scene has (angles wrapped; :func:`unwrap_angles` later)."""
+    """The time series of docs/model.md that this scene has (angles wrapped; :func:`unwrap_angles` later)."""
     scene, p = states.scene, states.scene.params
     mu = p.orbit.mu
     out: dict[str, np.ndarray] = {}

@@ -15,6 +15,27 @@ import numpy as np
 from .parameters import Parameters
 
 
+@dataclass(frozen=True)
+class InitialFrame:
+    """Where the system starts: CoM state on the Kepler orbit and the tether frame.
+
+    ``rotation`` has columns (x, y, z): x along the tether (hub → payload 1), z the spin axis.
+    ``omega`` is the inertial angular velocity of the rigidly spinning system, rad/s.
+    """
+
+    r_com: np.ndarray
+    v_com: np.ndarray
+    rotation: np.ndarray
+    omega: np.ndarray
+    orbit_normal: np.ndarray
+
+    def position_of(self, local) -> np.ndarray:
+        return self.r_com + self.rotation @ np.asarray(local, float)
+
+    def velocity_of(self, local) -> np.ndarray:
+        return self.v_com + np.cross(self.omega, self.rotation @ np.asarray(local, float))
+
+
 @dataclass
 class NodeRecord:
     """One Exudyn node (rigid body or mass point) with its mass properties and gravity points."""
@@ -82,6 +103,8 @@ class Scene:
     payloads: tuple[str, str] = ("payload1", "payload2")
     spin_node: str = ""            # node whose local z is the spin axis
     motor: MotorRecord | None = None
+    # Where the system started: the CoM on its orbit and the tether frame (builders/common.initial_frame).
+    initial_frame: InitialFrame | None = None
     default_max_step_s: float = 5.0
     # Extra observables a builder provides: fn(states) -> dict of (n,) arrays (see observables.py).
     extra_observables: list[Callable] = field(default_factory=list)
@@ -101,6 +124,8 @@ class Scene:
     # Extra attributes a builder's observables put into the results (e.g. stress_warning).
     results_attrs: dict = field(default_factory=dict)
     assembled: bool = False
+    # Python objects Exudyn calls back into (symbolic user functions, force elements): kept alive here.
+    keep_alive: list = field(default_factory=list)
 
     def node(self, name: str) -> NodeRecord:
         for n in self.nodes:

@@ -20,7 +20,7 @@ point: there U = −μλ ln(A_far/A_near) with A = |x| + sqrt(x² + b²) taken o
 −μλ ln(r_far/r_near)). Only a tube that crosses the closest-approach point with b = 0, i.e. passes through
 the centre itself, has a truly infinite potential.
 
-The discrete potential lumps the tube into mass points exactly as the models do (SPEC §2, thesis §3.6.2):
+The discrete potential lumps the tube into mass points exactly as the models do (docs/model.md, thesis §3.6.2):
 points at fractions 0 < f₁ < … < f_N < 1 plus the two ends f = 0 and f = 1, each carrying the tube mass
 between the midpoints to its neighbours. With equal spacing f_k = k/(N+1) every interior point carries
 λℓ/(N+1) and each end λℓ/(2(N+1)): the composite trapezoid rule, so the error falls as (ℓ/(N+1))².
@@ -127,7 +127,7 @@ def tube_mass_points(length, line_density, n_points=None, positions=None):
 
     Equal spacing (``n_points`` = N ≥ 0): N interior points at spacing ℓ/(N+1), each λℓ/(N+1), plus the
     two ends (s = 0 and s = ℓ) with the half-segment masses λℓ/(2(N+1)); this is the project's lumping
-    (SPEC §2; in the models the end masses are merged into the rotor and the payload).
+    (docs/model.md; in the models the end masses are merged into the rotor and the payload).
     ``positions``: strictly increasing fractions in (0, 1), the thesis' "point mass location scheme"
     (Figs. 3.44/3.45); each point carries the tube between the midpoints to its neighbours and the ends
     carry the end pieces (from the end to the first midpoint). Both schemes are the trapezoid rule on their

@@ -1,4 +1,4 @@
-"""The spin-up control loop in the simulation (SPEC §5, thesis ch. 8–9), against its acceptance."""
+"""The spin-up control loop in the simulation (docs/model.md, thesis ch. 8–9), against its acceptance."""
 
 
 import numpy as np

@@ -1,4 +1,4 @@
-"""The six flexible MMET models (thesis ch. 4–7) against independent truths (issue 3, SPEC §6).
+"""The six flexible MMET models (thesis ch. 4–7) against independent truths (issue 3, docs/model.md).
 
 Truths: the eigenvalues of lumped spring-mass / spring-inertia chains built here with numpy from the
 parameters (not from the builders' code), the analytic two-body result k(1/m_hub,eff + 1/M_P), the
@@ -179,7 +179,7 @@ def test_massless_axial_modes(model):
     assert w == pytest.approx(math.sqrt(k / M), rel=5e-3)
 
     scene = build(model, p)
-    axis = scene.prestep_hooks[0].frame.rotation[:, 0]
+    axis = scene.initial_frame.rotation[:, 0]
     st = run_exudyn(scene, 400.0, 0.5, before=lambda s: add_initial_velocity(s, "rotor", velocity=0.01 * axis))
     x1 = np.linalg.norm(st.position["payload1"] - st.position["rotor"], axis=1)
     w = zero_crossing_frequency(st.t, x1)
@@ -215,7 +215,7 @@ def test_discrete_axial_modes_match_the_lumped_chain(model):
     assert w == pytest.approx(w_true[symmetric], rel=5e-3)
 
     scene = build(model, p)
-    axis = scene.prestep_hooks[0].frame.rotation[:, 0]
+    axis = scene.initial_frame.rotation[:, 0]
     st = run_exudyn(scene, 300.0, h, before=lambda s: add_initial_velocity(s, "rotor", velocity=0.01 * axis))
     w = modal_frequency(st, antisymmetric)
     print(f"{model}: antisymmetric {w:.6f} vs chain {w_true[antisymmetric]:.6f} rad/s")
@@ -429,7 +429,7 @@ def test_stress_warning_once_and_in_attrs():
 
 
 def test_stator_mode_conserves_angular_momentum():
-    """Motor reacted by the stator (SPEC §2): the torque is internal, so H about the Earth's centre is
+    """Motor reacted by the stator (docs/model.md): the torque is internal, so H about the Earth's centre is
     conserved (damping on) to 1e-12 relative over Tn = 0.2, and the stator counter-rotates."""
     p = Parameters()
     p.motor.reaction = "stator"

@@ -1,4 +1,4 @@
-"""The rigid models (thesis ch. 3) and the orbit integration against analytic truths (SPEC §6)."""
+"""The rigid models (thesis ch. 3) and the orbit integration against analytic truths (docs/model.md)."""
 
 import math
 

@@ -23,7 +23,7 @@ from mmet_mb.tether_potential import (
 )
 
 _P = Parameters()
-MU = _P.orbit.mu                               # G·M_E = 6.6742e-11 · 5.975e24 m³/s² (SPEC §1)
+MU = _P.orbit.mu                               # G·M_E = 6.6742e-11 · 5.975e24 m³/s² (docs/model.md)
 LINE_DENSITY = _P.tether.line_density_kg_m     # 970 kg/m³ · π(0.005² − 0.0025²) m² ≈ 0.05714 kg/m
 SPAN = _P.tether.length_m                      # 50 km
 R_HUB = _P.orbit.perigee_radius_m              # 6.89e6 m

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 import exudyn as exu
@@ -16,32 +15,11 @@ from exudyn.utilities import RigidBodyInertia
 from .. import orbit as kepler
 from ..gravity import add_gravity_connector, gravity_points
 from ..parameters import Parameters, validate
-from ..scene import MotorRecord, NodeRecord, Scene
-
-
-@dataclass(frozen=True)
-class InitialFrame:
-    """Where the system starts: CoM state on the Kepler orbit and the tether frame.
-
-    ``rotation`` has columns (x, y, z): x along the tether (hub → payload 1), z the spin axis.
-    ``omega`` is the inertial angular velocity of the rigidly spinning system, rad/s.
-    """
-
-    r_com: np.ndarray
-    v_com: np.ndarray
-    rotation: np.ndarray
-    omega: np.ndarray
-    orbit_normal: np.ndarray
-
-    def position_of(self, local) -> np.ndarray:
-        return self.r_com + self.rotation @ np.asarray(local, float)
-
-    def velocity_of(self, local) -> np.ndarray:
-        return self.v_com + np.cross(self.omega, self.rotation @ np.asarray(local, float))
+from ..scene import InitialFrame, MotorRecord, NodeRecord, Scene
 
 
 def initial_frame(p: Parameters) -> InitialFrame:
-    """CoM on the orbit at the initial true anomaly; tether at ψ0, α0; spin ψ̇0 = ratio·n (SPEC §2)."""
+    """CoM on the orbit at the initial true anomaly; tether at ψ0, α0; spin ψ̇0 = ratio·n (docs/model.md)."""
     o = p.orbit
     r, v = kepler.state_from_elements(o.semi_major_axis_m, o.eccentricity, o.inclination_rad, o.raan_rad,
                                       o.arg_perigee_rad, o.true_anomaly_rad, o.mu)

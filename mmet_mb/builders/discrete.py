@@ -1,6 +1,6 @@
 """The discretised MMET models of thesis ch. 5–7: N mass points per sub-span, chained by spring-dampers.
 
-Masses (SPEC §2, :func:`mmet_mb.discretisation.lump_subspan`): N points per sub-span (default 5,
+Masses (docs/model.md, :func:`mmet_mb.discretisation.lump_subspan`): N points per sub-span (default 5,
 ``discretisation.points_per_subspan``, or the fractional positions ``discretisation.positions``);
 each interior point carries the tube between the midpoints to its neighbours and the two end pieces go
 to the rotor (at the rim) and to the payload (at its centre), so the total mass is exact. Points are

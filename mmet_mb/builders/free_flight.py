@@ -12,7 +12,7 @@ state it had at the cut:
 * a point body becomes a mass point (its own gravity point: exact);
 * massless bodies (the dumbbell's hub marker) have nothing to fly and are left out.
 
-No motor, no tether, no connectors between bodies: the scene has no ψ, so the observables of SPEC §4
+No motor, no tether, no connectors between bodies: the scene has no ψ, so the observables of docs/model.md
 that need a tether (``psi``, ``alpha``, …) are absent.
 
 Surface check: ``simulate`` stops a run when a body goes below the Earth's surface. After a release
@@ -26,10 +26,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..gravity import gravity_points
+from ..gravity import cylinder_inertia, gravity_points
 from ..parameters import Parameters
-from ..scene import BodyRecord, Scene
-from .common import InitialFrame, add_point_node, add_rigid_node, new_scene
+from ..scene import BodyRecord, InitialFrame, Scene
+from .common import add_point_node, add_rigid_node, new_scene
 
 # RK44 on Kepler orbits with perigee ≥ 6.5e6 m: at h = 5 s a payload's specific energy and angular
 # momentum drift ≤ 2e-12 relative per orbit (measured in tests/test_release.py, bound 1e-9).
@@ -59,12 +59,8 @@ class FreeBody:
 
 
 def cylinder_inertia_about(mass_kg: float, radius_m: float, length_m: float, axis) -> np.ndarray:
-    """Solid-cylinder inertia (kg m^2) about its centre with the symmetry axis along the unit vector ``axis``."""
-    a = np.asarray(axis, float)
-    a = a / np.linalg.norm(a)
-    axial = 0.5 * mass_kg * radius_m**2
-    transverse = mass_kg * (3.0 * radius_m**2 + length_m**2) / 12.0
-    return transverse * np.eye(3) + (axial - transverse) * np.outer(a, a)
+    """The solid-cylinder inertia of :func:`mmet_mb.gravity.cylinder_inertia` (kept for release.py's import)."""
+    return cylinder_inertia(mass_kg, radius_m, length_m, axis)
 
 
 def free_flight(p: Parameters, bodies: list[FreeBody], model: str = "free_flight") -> Scene:

@@ -13,6 +13,7 @@ def point_mass(p: Parameters, torque_function=None) -> Scene:
     """One payload-mass point under central gravity, started on the parameters' Kepler orbit."""
     scene = new_scene("point_mass", point_mass.__doc__, p)
     frame = initial_frame(p)
+    scene.initial_frame = frame
     add_point_node(scene, "payload1", frame, np.zeros(3), p.payload.mass_kg)
     scene.bodies.append(BodyRecord("payload1", "payload1", np.zeros(3), np.eye(3), p.payload.mass_kg))
     scene.hub = "payload1"

@@ -1,7 +1,7 @@
 """The four rigid MMET models of thesis ch. 3: one rigid body spinning on the orbit.
 
 Body frame: x along the tether (hub → payload 1), z the spin axis (orbit normal at α = 0), origin at the
-hub. Payload centres sit at ±d, d = r_M + L0 + h_P/2 (SPEC §2 geometry).
+hub. Payload centres sit at ±d, d = r_M + L0 + h_P/2 (the geometry of docs/model.md).
 
 * ``dumbbell_tether`` (§3.2): two payload point masses on a massless rigid rod, no motor.
 * ``dumbbell_mmet`` (§3.4): plus the motor facility's mass at the centre and the motor torque.
@@ -62,6 +62,7 @@ def rigid_mmet(p: Parameters, torque_function=None) -> Scene:
 def _build_rigid(model, p: Parameters, *, motor_mass, cylinders, tube, motor, torque_function=None) -> Scene:
     scene = new_scene(model, globals()[model].__doc__.strip(), p)
     frame = initial_frame(p)
+    scene.initial_frame = frame
     d = payload_arm_m(p)
     r_M, L0 = p.motor.radius_m, p.tether.length_m
     stator_mode = motor and p.motor.reaction == "stator"

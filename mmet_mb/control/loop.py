@@ -1,4 +1,4 @@
-"""The spin-up control loop inside the Exudyn simulation (SPEC §5): reference, error, reel, hold.
+"""The spin-up control loop inside the Exudyn simulation (docs/model.md, thesis ch. 8–9): reference, error, reel, hold.
 
 A :class:`SpinUpController` is a pre-step hook. At each control instant t_k = k·Δt_c (or every step when
 ``control.period_s = 0``) it measures the inertial spin angle ψ_in and rate of the tether line
@@ -24,6 +24,7 @@ import numpy as np
 from ..errors import ParameterError
 from ..orbit import perifocal_to_eci
 from ..parameters import ControlParams
+from ..simulation import current_states
 from .flc import FuzzyController
 from .fsmc import HybridFSMC
 from .smc import SkyhookSMC
@@ -32,17 +33,17 @@ LAW_BETA = {"flc": 1.0, "smc": 0.0}
 
 
 class TrackingReference:
-    """ψ_ref(t) of SPEC §5 from the scene's initial state; also an observable giving e and ec."""
+    """ψ_ref(t) of docs/model.md from the scene's initial state; also an observable giving e and ec."""
 
     def __init__(self, scene, kappa: float, offset_rad: float = 0.0):
         p = scene.params
         self.scene = scene
         rot = perifocal_to_eci(p.orbit.inclination_rad, p.orbit.raan_rad, p.orbit.arg_perigee_rad)
         self.P, self.Q, self.normal = rot[:, 0], rot[:, 1], rot[:, 2]
-        states = _initial_states(scene)
+        states = current_states(scene, 0.0)
         psi_in, omega0 = self.measure_states(states)
         self.psi_in0, self.omega0 = float(psi_in[0]) + offset_rad, float(omega0[0])
-        self.I_nom = nominal_spin_inertia(states, self.normal)
+        self.I_nom = initial_spin_inertia(states, self.normal)
         tau = scene.motor.constant_torque_Nm if scene.motor and scene.motor.constant_torque_Nm is not None else 0.0
         self.spin_acceleration = kappa * tau / self.I_nom   # rad/s²
 
@@ -82,16 +83,14 @@ def _triple(a, b, c) -> float:
                  + (a[0] * b[1] - a[1] * b[0]) * c[2])
 
 
-def _initial_states(scene):
-    from ..observables import States
-    if not scene.assembled:
-        scene.assemble()
-    data = scene.mbs.systemData
-    return States(scene, np.zeros(1), data.GetODE2Coordinates()[None], data.GetODE2Coordinates_t()[None])
+def initial_spin_inertia(states, axis) -> float:
+    """Spin inertia of the built scene in its first sampled state about ``axis`` through the hub, kg m²:
+    Σ m·(distance from the axis)² + each node's own inertia about it.
 
-
-def nominal_spin_inertia(states, axis) -> float:
-    """Σ m·(distance from the hub axis)² + body spin inertias, kg m² (the first sample of ``states``)."""
+    I_nom of the tracking reference. Unlike the flexible builders' unstretched spin inertia (which
+    sizes the stator) it is measured on the scene as built: pre-stretched tether, every node (a stator
+    too), the rotor's mass-scaled inertia.
+    """
     scene = states.scene
     hub = states.body_position(scene.hub)[0]
     total = 0.0
