@@ -90,6 +90,18 @@ def test_independent_elements_against_curtis_example_4_3():
         assert angle_close(el[key], math.radians(printed), math.radians(tol)), (key, math.degrees(el[key]) % 360)
 
 
+def assert_draws_both_payload_orbits(png: Path) -> None:
+    """The orbits plot holds pixels of both payloads' line colours (tab:red, tab:blue). A file-size bound
+    would not do: an empty 7-inch axes at 120 dpi is already 13 kB."""
+    import matplotlib.image
+    rgb = matplotlib.image.imread(png)[..., :3]
+    for name, colour in (("payload1", (0.839, 0.153, 0.157)), ("payload2", (0.122, 0.467, 0.706))):
+        close = np.all(np.abs(rgb - np.array(colour)) < 0.02, axis=-1)
+        # The legend's sample line alone gives < 60 such pixels; a whole orbit (~1700 px long, anti-aliased)
+        # gives ~900 (measured on the perigee release).
+        assert close.sum() >= 300, f"{png.name}: no {name} orbit drawn"
+
+
 # -- (1) perigee release of a rigid dumbbell ---------------------------------------------------------
 @pytest.fixture(scope="module")
 def perigee_release():
@@ -275,9 +287,9 @@ def test_cli_release_when_prints_table_and_stores_attrs(tmp_path, capsys):
                  "--release-when", "psi=0,theta=-pi/2:pi/2,pick=nearest", "--after-orbits", "0.3",
                  "--figures", str(tmp_path / "figs")]) == 0
     printed = capsys.readouterr().out
-    assert "Release at t =" in printed and "payload1" in printed and "re-entry check" in printed
     r = Results.load(out)
     attrs = r.ds.attrs
+    assert f"Release at t = {attrs['release_time_s']:.6f} s" in printed and "re-entry check" in printed
     assert attrs["release_kind"] == "condition" and abs(attrs["release_psi_residual_rad"]) <= 1e-9
     for key in ("release_time_s", "release_payload1_a_m", "release_payload2_r_per_m", "release_facility_e",
                 "release_payload1_dv_m_s", "release_perigee_floor_m"):
@@ -286,7 +298,7 @@ def test_cli_release_when_prints_table_and_stores_attrs(tmp_path, capsys):
     assert "eps_payload1" in r and r["eps_payload1"].attrs["units"] == "J/kg"
     assert r.orbits[-1] == pytest.approx(attrs["release_orbits"] + 0.3)
     [orbits_png] = (tmp_path / "figs").glob("release_orbits_dumbbell_mmet_*.png")
-    assert orbits_png.stat().st_size > 10_000
+    assert_draws_both_payload_orbits(orbits_png)
 
 
 def test_cli_release_at_time_and_bad_input(tmp_path, capsys):
@@ -300,8 +312,9 @@ def test_cli_release_at_time_and_bad_input(tmp_path, capsys):
     assert err.startswith("mmet-mb: error: --release-when: theta needs a window") and err.count("\n") == 1
     assert main(["run", "--model", "dumbbell_mmet", "--out", str(out), "--release-at-time", "-5"]) == 2
     assert "outside the allowed range" in capsys.readouterr().err
-    with pytest.raises(SystemExit):       # argparse: the two release flags exclude each other
+    with pytest.raises(SystemExit) as usage:       # argparse: the two release flags exclude each other
         main(["run", "--model", "dumbbell_mmet", "--release-at-time", "1", "--release-when", "psi=0"])
+    assert usage.value.code == 2 and "not allowed with argument" in capsys.readouterr().err
 
 
 # -- (5) re-entry check -------------------------------------------------------------------------------------
@@ -335,7 +348,7 @@ def test_rigid_mmet_release_frees_every_body(tmp_path):
     assert abs(H[k + 1] / H[k] - 1) < 1e-12 and abs(E[k + 1] / E[k] - 1) < 1e-12
     assert ds["W_motor"].values[-1] == ds["W_motor"].values[k] and ds["E_elastic"].values[-1] == 0.0
     path = plot_release_orbits(r, tmp_path / "orbits.png")
-    assert path.stat().st_size > 10_000
+    assert_draws_both_payload_orbits(path)
 
 
 def test_release_example_runs():
@@ -345,6 +358,7 @@ def test_release_example_runs():
     spec.loader.exec_module(module)
     r = module.main()
     s = r.ds.attrs
+    # The example's defaults: the ψ = 0 crossing nearest the 5th perigee (Tn 4.5 … 5.5) with |θ| ≤ 0.9 rad.
     assert 4.5 <= s["release_orbits"] <= 5.5 and abs(s["release_theta_rad"]) <= 0.9
     assert abs(s["release_psi_residual_rad"]) <= 1e-9
     assert s["release_payload1_a_m"] > s["release_facility_a_m"] > s["release_payload2_a_m"]

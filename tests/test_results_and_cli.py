@@ -36,7 +36,7 @@ def test_failed_save_leaves_nothing(short_run, tmp_path, monkeypatch):
     def broken(*args, **kwargs):
         raise OSError("disk full")
     monkeypatch.setattr(type(short_run.ds), "to_netcdf", broken)
-    with pytest.raises(OSError):
+    with pytest.raises(OSError, match="disk full"):
         short_run.save(tmp_path / "run.nc")
     assert list(tmp_path.iterdir()) == []
 

@@ -11,12 +11,12 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
+from mmet_mb.figures import plot_potential_comparison
 from mmet_mb.parameters import Parameters
 from mmet_mb.tether_potential import (
     discrete_tube_potential,
     full_tube_potential,
     monopole_tube_potential,
-    plot_potential_comparison,
     potential_error_study,
     subspan_line,
     tube_mass_points,

@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import numpy as np
 from matplotlib.figure import Figure   # Agg canvas; no pyplot global state
 from matplotlib.patches import Circle
 
-from ..orbit import perifocal_to_eci
+from ..orbit import conic_points_from_elements, perifocal_to_eci, state_from_elements
 from ..release.summary import release_summary
 from ..results import Results
 
@@ -30,11 +29,10 @@ def plot_release_orbits(results: Results, path: str | Path) -> Path:
     styles = {"system": ("0.4", "--"), "facility": ("k", "-"), "payload1": ("tab:red", "-"), "payload2": ("tab:blue", "-")}
     extent = R_E
     for key in str(s["release_rows"]).split(","):
-        el = {k: s[f"release_{key}_{k}"] for k in ("a_m", "e", "i_rad", "raan_rad", "argp_rad", "nu_rad")}
-        points = _conic_points(el, mu)
-        xy = points @ plane[:, :2] / 1e3
+        xy = _orbit_xy(s, key, plane)
         color, ls = styles.get(key, ("0.5", "-"))
-        label = "pre-release orbit (system CoM)" if key == "system" else f"{key} (a = {el['a_m'] / 1e3:.0f} km, e = {el['e']:.4f})"
+        label = ("pre-release orbit (system CoM)" if key == "system" else
+                 f"{key} (a = {s[f'release_{key}_a_m'] / 1e3:.0f} km, e = {s[f'release_{key}_e']:.4f})")
         ax.plot(xy[:, 0], xy[:, 1], color=color, ls=ls, lw=1.0, label=label)
         extent = max(extent, np.abs(xy).max())
     if "body_position" in results:
@@ -44,9 +42,10 @@ def plot_release_orbits(results: Results, path: str | Path) -> Path:
             if key in results.ds["body"].values and after.sum() > 1:
                 track = results["body_position"].sel(body=key).values[after] @ plane[:, :2] / 1e3
                 ax.plot(track[:, 0], track[:, 1], ".", ms=2, color=styles[key][0], alpha=0.6)
-    r_rel = _conic_points({k: s[f"release_system_{k}"] for k in ("a_m", "e", "i_rad", "raan_rad", "argp_rad", "nu_rad")},
-                          mu, at_nu=True) @ plane[:, :2] / 1e3
-    ax.plot(r_rel[:, 0], r_rel[:, 1], "k*", ms=10, label="release point")
+    r_release, _ = state_from_elements(*(s[f"release_system_{k}"] for k in ("a_m", "e", "i_rad", "raan_rad", "argp_rad",
+                                                                          "nu_rad")), mu)
+    x, y = np.asarray(r_release) @ plane[:, :2] / 1e3
+    ax.plot([x], [y], "k*", ms=10, label="release point")
     lim = 1.08 * extent
     ax.set_xlim(-lim, lim)
     ax.set_ylim(-lim, lim)
@@ -63,17 +62,10 @@ def plot_release_orbits(results: Results, path: str | Path) -> Path:
     return path
 
 
-def _conic_points(el: dict, mu: float, n: int = 721, at_nu: bool = False) -> np.ndarray:
-    """ECI points of the osculating conic (ellipse, or the hyperbola out to 4 a-lengths); at_nu: the body's point."""
-    a, e = el["a_m"], el["e"]
-    p = a * (1.0 - e * e)
-    if at_nu:
-        nu = np.array([el["nu_rad"]])
-    elif e < 1.0:
-        nu = np.linspace(-math.pi, math.pi, n)
-    else:
-        nu_max = math.acos(-1.0 / e) * 0.97
-        nu = np.linspace(-nu_max, nu_max, n)
-    r = p / (1.0 + e * np.cos(nu))
-    rot = perifocal_to_eci(el["i_rad"], el["raan_rad"], el["argp_rad"])
-    return np.stack([r * np.cos(nu), r * np.sin(nu), 0.0 * nu], axis=1) @ rot.T
+def _orbit_xy(s: dict, key: str, plane: np.ndarray) -> np.ndarray:
+    """In-plane points (km) of the osculating conic of summary row ``key``, closed when it is an ellipse."""
+    points, closed = conic_points_from_elements(s[f"release_{key}_a_m"], s[f"release_{key}_e"], s[f"release_{key}_i_rad"],
+                                                s[f"release_{key}_raan_rad"], s[f"release_{key}_argp_rad"], n_points=721)
+    if closed:
+        points = np.vstack([points, points[:1]])
+    return points @ plane[:, :2] / 1e3

@@ -14,7 +14,7 @@ import numpy as np
 from matplotlib.figure import Figure   # Agg canvas; no pyplot global state
 
 from ..results import Results
-from ..tether_potential import plot_potential_comparison
+from .potential import plot_potential_comparison
 from .release import plot_release_orbits
 
 # Plot quantity → (y label, caption words, transform of the results). A transform gets the Results and

@@ -14,7 +14,7 @@ import numpy as np
 from ..builders.free_flight import free_flight
 from ..errors import MmetError, ParameterError
 from ..observables import scalar_observables
-from ..orbit import perifocal_to_eci
+from ..orbit import perifocal_to_eci, spin_angle
 from ..parameters import Parameters, validate
 from ..results import Results
 from ..scene import Scene
@@ -169,7 +169,7 @@ def _search_and_approach(phases: _Phases, orbits: float, condition: ReleaseWhen,
 def _psi_residual(scene: Scene, t: float, target: float) -> tuple[float, float, float]:
     """(ψ₁ − target wrapped to (−π, π], ψ̇, θ) of the scene's current (exact) state."""
     obs = scalar_observables(current_states(scene, t))
-    psi = float(obs["psi_inertial"][0] - obs["theta"][0])
+    psi = float(spin_angle(obs["psi_inertial"][0], obs["theta"][0]))
     return math.remainder(psi - target, TWO_PI), float(obs["psi_dot"][0]), float(obs["theta"][0])
 
 

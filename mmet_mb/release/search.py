@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ParameterError
+from ..orbit import spin_angle
 from .condition import TWO_PI, ReleaseWhen, in_window
 
 
@@ -56,7 +57,7 @@ class CrossingSearch:
 
     def __call__(self, chunk) -> bool:
         t = np.asarray(chunk["t"], float)
-        psi = np.asarray(chunk["psi_inertial"]) - np.asarray(chunk["theta"])
+        psi = spin_angle(np.asarray(chunk["psi_inertial"]), np.asarray(chunk["theta"]))
         theta = np.asarray(chunk["theta"], float)
         r, v = np.asarray(chunk["r_com"]), np.asarray(chunk["v_com"])
         theta_dot = np.einsum("ni,i->n", np.cross(r, v), self.normal) / np.einsum("ni,ni->n", r, r)

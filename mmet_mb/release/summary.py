@@ -82,15 +82,12 @@ def summarise_release(scene: Scene, states: States, *, warn: bool = True) -> dic
     obs = scalar_observables(states)
     t = float(states.t[0])
     r_sys, v_sys = obs["r_com"][0], obs["v_com"][0]
-    radial = r_sys / np.linalg.norm(r_sys)
-    normal = np.cross(r_sys, v_sys)
-    normal /= np.linalg.norm(normal)
-    along = np.cross(normal, radial)
+    radial, along, normal = kepler.local_orbit_frame(r_sys, v_sys)
     out: dict = {"release_time_s": t, "release_orbits": t / p.orbit.period_s,
                  "release_theta_rad": math.remainder(float(obs["theta"][0]), TWO_PI),
                  "release_mu": mu, "release_system_mass_kg": float(scene.total_mass_kg)}
     if scene.payloads:
-        psi = float(obs["psi_inertial"][0] - obs["theta"][0])
+        psi = float(kepler.spin_angle(obs["psi_inertial"][0], obs["theta"][0]))
         out.update(release_psi_rad=math.remainder(psi, TWO_PI), release_psi_dot_rad_s=float(obs["psi_dot"][0]),
                    release_spin_rate_inertial_rad_s=float(obs["psi_dot"][0]) + float(
                        np.cross(r_sys, v_sys) @ normal / (r_sys @ r_sys)))

@@ -5,15 +5,14 @@ from __future__ import annotations
 import datetime as _dt
 import json
 import math
-import os
-import tempfile
 from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, Iterable
+from typing import Any, Iterable
 
 import numpy as np
 
+from ..files import atomic_write
 from .case import case_path, one_line
 from .spec import SweepSpec
 
@@ -114,7 +113,7 @@ def gather(spec: SweepSpec, out_dir: str | Path, rows: list[dict[str, Any]]) -> 
                     for name in names if n and len(t_ref)}
         sweep_path = out_dir / "sweep.nc"
         with dask.config.set(scheduler="synchronous"):   # read the case files here, never on a cluster
-            _atomic_write(sweep_path, lambda tmp: combined.to_netcdf(tmp, engine=NETCDF_ENGINE, encoding=encoding))
+            atomic_write(sweep_path, lambda tmp: combined.to_netcdf(tmp, engine=NETCDF_ENGINE, encoding=encoding))
     finally:
         for ds in opened.values():
             ds.close()
@@ -132,7 +131,7 @@ def gather(spec: SweepSpec, out_dir: str | Path, rows: list[dict[str, Any]]) -> 
         table.append(record)
     summary = pd.DataFrame(table)
     summary_path = out_dir / "summary.csv"
-    _atomic_write(summary_path, lambda tmp: summary.to_csv(tmp, index=False))
+    atomic_write(summary_path, lambda tmp: summary.to_csv(tmp, index=False))
     return SweepOutcome(spec.name, out_dir, sweep_path, summary_path, summary)
 
 
@@ -143,21 +142,6 @@ def _coordinate(values: list) -> np.ndarray:
     if all(isinstance(v, str) for v in values):
         return np.array(values, dtype=object)
     return np.array(values)
-
-
-def _atomic_write(path: Path, write: Callable[[str], Any]) -> None:
-    """``write(tmp)`` to a temporary file in the same folder, then rename it over ``path``."""
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
-        write(tmp)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def summary_lines(outcome: SweepOutcome) -> Iterable[str]:

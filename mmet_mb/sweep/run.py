@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import math
-import sys
 from pathlib import Path
 
 from ..errors import ParameterError
+from ..progress import progress_bar
 from .backends import BACKENDS, execute
 from .case import make_tasks, reusable_wall_s
 from .gather import SweepOutcome, gather
@@ -46,7 +46,8 @@ def run_sweep(spec: SweepSpec | str | Path, out_dir: str | Path, backend: str = 
         else:
             rows[task.index] = {"index": task.index, "status": "complete", "message": "", "wall_s": wall,
                                 "reused": True}
-    bar = _progress_bar(len(tasks), len(tasks) - len(pending), progress, spec.name)
+    bar = progress_bar(len(tasks), progress=progress, unit="case", desc=f"sweep {spec.name}",
+                       initial=len(tasks) - len(pending))
     interrupted = False
     try:
         failed = 0
@@ -69,13 +70,3 @@ def run_sweep(spec: SweepSpec | str | Path, out_dir: str | Path, backend: str = 
     if interrupted:
         raise KeyboardInterrupt
     return outcome
-
-
-def _progress_bar(total: int, done: int, progress: bool | None, name: str):
-    if progress is None:
-        progress = sys.stderr.isatty()
-    if not progress:
-        return None
-    from tqdm import tqdm
-    return tqdm(total=total, initial=done, unit="case", desc=f"sweep {name}")
-
