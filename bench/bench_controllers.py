@@ -17,8 +17,10 @@ import timeit
 import numpy as np
 import skfuzzy
 
-from mmet_mb.control import FuzzyController, HybridFSMC, SkyhookSMC
+from mmet_mb.control import FuzzyController
 from mmet_mb.control.flc import _lookup_rows
+from mmet_mb.control.loop import make_law
+from mmet_mb.parameters import Parameters
 
 
 def per_call_us(stmt: str, namespace: dict, number: int, repeats: int) -> float:
@@ -29,10 +31,11 @@ def per_call_us(stmt: str, namespace: dict, number: int, repeats: int) -> float:
 def main() -> None:
     _lookup_rows.cache_clear()  # time the one-off table build too
     start = time.perf_counter()
-    flc = FuzzyController()
+    control = Parameters().control              # the default gains; fsmc weight beta = 0.5
+    flc = FuzzyController(control.K_e, control.K_ec, control.K_u)
     build_ms = (time.perf_counter() - start) * 1e3
-    smc = SkyhookSMC()
-    fsmc = HybridFSMC(flc, SkyhookSMC(), beta=0.5)
+    fsmc = make_law(control, Parameters().tether.axial_stiffness_N_m)
+    smc = fsmc.smc
     namespace = {"flc": flc, "smc": smc, "fsmc": fsmc, "e": 0.04, "ec": 2e-4, "xi": 0.1}
     flc.evaluate_skfuzzy(0.04, 2e-4)  # build the scikit-fuzzy system outside the timing
 

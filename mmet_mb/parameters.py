@@ -1,7 +1,8 @@
 """Parameters of an MMET scene: one place for every default, with units, TOML I/O and validation.
 
 Values from the thesis (Chen 2010, ch. 1) are marked *thesis*; all others are *project defaults*
-(SPEC.md §2), chosen for physical plausibility because the thesis' Appendix C is not available.
+(docs/model.md §2), chosen for physical plausibility because the thesis' Appendix C is not available.
+The control gains and why they are what they are: docs/model.md §5.5.
 Every field's unit is in its metadata (``unit``) and in the field comment. Validation happens once,
 at the edge (:func:`validate`); the core trusts a validated :class:`Parameters`.
 """
@@ -21,6 +22,14 @@ from .errors import ParameterError
 
 INF = math.inf
 REENTRY_MARGIN_M = 100e3   # lowest safe perigee altitude: the start orbit's check and the released bodies' re-entry check
+# The viewers' server address: this machine only, since the viewer has no authentication.
+VIEWER_HOST = "127.0.0.1"
+VIEWER_PORT = 8080
+# Parameters that existed once and are accepted, and ignored, with one of these values so that older
+# results files and parameter files still load; any other value is an error naming the reason.
+RETIRED_PARAMETERS = {
+    "solver.method": (("auto", "RK44"), "every model is integrated by explicit RK44 at a fixed step (docs/model.md §7.1)"),
+}
 
 
 def _p(default, unit: str, low=None, high=None, *, low_open=False, high_open=False, choices=None, doc=""):
@@ -163,9 +172,8 @@ class InitialParams:
 
 @dataclass
 class SolverParams:
-    """Time integration and output sampling."""
+    """Time integration (explicit RK44 at a fixed step for every model, docs/model.md §7.1) and output sampling."""
 
-    method: str = _p("auto", "", choices=("auto", "RK44"), doc="auto picks per model (see simulation.py)")
     max_step_s: float = _p(0.0, "s", 0, None, doc="0 = the model's default; the step divides the sample interval")
     samples_per_orbit: int = _p(400, "1", 4, 100000)
     pose_samples_per_orbit: int = _p(100, "1", 1, 100000, doc="coarser grid for body poses; divides samples_per_orbit")
@@ -174,15 +182,18 @@ class SolverParams:
 
 @dataclass
 class ControlParams:
-    """Spin-up tracking by tether length (SPEC §5, thesis ch. 8–9).
+    """Spin-up tracking by tether length (docs/model.md §5, thesis ch. 8–9).
 
     The gains are project defaults, tuned on the default ``discrete_flexible`` scenario over Tn = 1 and
-    4.01 (BENCHMARKS.md, "Controller tuning"). The first settings, K_e = 10 /rad and K_ec = 1000 s/rad,
+    4.01 (docs/model.md §5.5, BENCHMARKS.md "Controller tuning"); the control laws take them as
+    required arguments, so these are their only defaults. The first settings, K_e = 10 /rad and K_ec = 1000 s/rad,
     made the FLC chase the gravity-gradient ripple of ψ̇ (about ±3e-4 rad/s at twice the spin rate).
     It then drove the reel bang-bang at its rate limit and tracked worse than no control. K_ec = 20 s/rad
     fixes that, and K_e = 5 /rad gives a tracking time constant of a few hundred seconds. With
     Φ = 5e-4 rad/s the SMC boundary layer was no wider than that same ripple; Φ = 2e-3 rad/s keeps the
-    ripple inside the layer, and λ = 0.01 /s sets the sliding time constant at 100 s.
+    ripple inside the layer, and λ = 0.01 /s sets the sliding time constant at 100 s. The skyhook's c0 is
+    half the critical damping 2·sqrt(k·m_P) of one payload on one sub-span's spring k = EA/L0 with the
+    default tether and payload (364.9 N s/m, rounded; c0/k ≈ 2.7 s).
     """
 
     controller: str = _p("none", "", choices=("none", "flc", "smc", "fsmc"),
@@ -200,7 +211,7 @@ class ControlParams:
     smc_lambda: float = _p(0.01, "1/s", 0, None, low_open=True, doc="sliding surface slope λ")
     smc_phi: float = _p(2e-3, "rad/s", 0, None, low_open=True, doc="boundary layer Φ")
     smc_K: float = _p(2500.0, "m", 0, None, doc="switching gain K")
-    skyhook_c0: float = _p(365.0, "N s/m", 0, None, doc="skyhook damping coefficient c0")
+    skyhook_c0: float = _p(365.0, "N s/m", 0, None, doc="skyhook damping coefficient c0 (half critical, see above)")
 
 
 @dataclass
@@ -250,6 +261,7 @@ class Parameters:
 
 
 _SECTIONS = {f.name: f.type for f in dataclasses.fields(Parameters)}
+_SECTION_CLASSES = {f.name: f.default_factory for f in dataclasses.fields(Parameters)}
 
 
 def read_toml(path: str | Path, what: str) -> dict[str, Any]:
@@ -278,6 +290,11 @@ def set_parameter(params: Parameters, dotted: str, value, *, validate_now: bool 
     section_name, _, key = dotted.partition(".")
     if section_name not in _SECTIONS or not key:
         raise ParameterError(f"unknown parameter {dotted!r}; write it as section.key, sections: {', '.join(_SECTIONS)}")
+    if dotted in RETIRED_PARAMETERS:
+        accepted, reason = RETIRED_PARAMETERS[dotted]
+        if value in accepted:
+            return
+        raise ParameterError(f"{dotted} = {value!r} is not available: {reason}")
     section = getattr(params, section_name)
     f = _field_of(section, key, section_name)
     setattr(section, key, _coerce(value, getattr(section, key), f"{section_name}.{key}"))
@@ -341,19 +358,32 @@ def validate(params: Parameters) -> Parameters:
                 if value not in meta["choices"]:
                     raise ParameterError(f"{name} = {value!r} is not allowed; choose one of {', '.join(meta['choices'])}")
                 continue
-            values = value if isinstance(value, list) else [value]
-            for v in values:
-                if isinstance(v, bool) or not isinstance(v, (int, float)):
-                    continue
-                lo, hi = meta.get("low"), meta.get("high")
-                bad = not math.isfinite(v)
-                bad |= lo is not None and (v < lo or (meta["low_open"] and v == lo))
-                bad |= hi is not None and (v > hi or (meta["high_open"] and v == hi))
-                if bad:
-                    unit = f" {meta['unit']}" if meta["unit"] not in ("", "1") else ""
-                    raise ParameterError(f"{name} = {v!r}{unit} is outside the allowed range {_range_text(meta)}")
+            for v in value if isinstance(value, list) else [value]:
+                _check_number(name, v, meta)
     _validate_physics(params)
     return params
+
+
+def _check_number(name: str, v, meta) -> None:
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        return
+    lo, hi = meta.get("low"), meta.get("high")
+    bad = not math.isfinite(v)
+    bad |= lo is not None and (v < lo or (meta["low_open"] and v == lo))
+    bad |= hi is not None and (v > hi or (meta["high_open"] and v == hi))
+    if bad:
+        unit = f" {meta['unit']}" if meta["unit"] not in ("", "1") else ""
+        raise ParameterError(f"{name} = {v!r}{unit} is outside the allowed range {_range_text(meta)}")
+
+
+def check_range(dotted: str, value: float, name: str | None = None) -> float:
+    """``value`` as a float if it is in the allowed range of parameter ``dotted`` (``"control.K_e"``), else a
+    one-line ParameterError. ``name`` is what the message calls the value (default ``dotted``): a class
+    that takes a parameter as an argument checks it here, against the one stated range."""
+    section_name, _, key = dotted.partition(".")
+    f = _field_of(_SECTION_CLASSES[section_name], key, section_name)
+    _check_number(name or dotted, float(value), f.metadata)
+    return float(value)
 
 
 def _validate_physics(p: Parameters) -> None:
@@ -369,7 +399,8 @@ def _validate_physics(p: Parameters) -> None:
     floor_m = o.reentry_floor_m
     if o.perigee_radius_m - reach_m < floor_m:
         raise ParameterError(
-            f"orbit.perigee_radius_m = {o.perigee_radius_m:g} m puts a body below the Earth's surface + 100 km: "
+            f"orbit.perigee_radius_m = {o.perigee_radius_m:g} m puts a body below the Earth's surface + "
+            f"{REENTRY_MARGIN_M / 1e3:g} km: "
             f"allowed range is > {floor_m + reach_m:g} m for this tether reach of {reach_m:g} m")
     spo, pspo = p.solver.samples_per_orbit, p.solver.pose_samples_per_orbit
     if spo % pspo:

@@ -1,25 +1,65 @@
-"""Pure control laws of spec §5: FLC (ch. 8), SkyhookSMC and HybridFSMC (ch. 9).
+"""Pure control laws of docs/model.md §5: FLC (thesis ch. 8), SkyhookSMC and HybridFSMC (ch. 9).
 
 Truths used: scikit-fuzzy's own Mamdani evaluation (for the lookup table and
 the vectorised inference), the odd symmetry of the rule table and membership
 functions, and the closed forms of the SMC and skyhook laws.
 """
 
+import dataclasses
 import math
+import re
 
 import numpy as np
 import pytest
 
+from mmet_mb import ParameterError
 from mmet_mb.control import FuzzyController, HybridFSMC, SkyhookSMC
 from mmet_mb.control.flc import RULE_TABLE, TERMS
+from mmet_mb.control.loop import make_law
+from mmet_mb.parameters import ControlParams, TetherParams
 from mmet_mb.figures import plot_control_surface, plot_membership_functions
 
 NB, ZE, PB = TERMS.index("NB"), TERMS.index("ZE"), TERMS.index("PB")
 
 
+CONTROL = ControlParams()                       # the adopted gains (docs/model.md §5.5)
+K_AXIAL = TetherParams().axial_stiffness_N_m    # N/m
+
+
 @pytest.fixture(scope="module")
 def flc():
-    return FuzzyController()  # defaults: K_e = 10 /rad, K_ec = 1000 s/rad, K_u = 2500 m
+    """The FLC the control loop builds at the default gains (K_e = 5 /rad, K_ec = 20 s/rad, K_u = 2500 m)."""
+    return make_law(CONTROL, K_AXIAL).flc
+
+
+def skyhook_smc(**changes) -> SkyhookSMC:
+    """The SMC the control loop builds, at the default gains except ``changes`` (ControlParams fields)."""
+    return make_law(dataclasses.replace(CONTROL, **changes), K_AXIAL).smc
+
+
+# -- construction: the gains come from ControlParams, the one home of defaults ------
+
+def test_the_laws_have_no_default_gains():
+    with pytest.raises(TypeError):
+        FuzzyController()
+    with pytest.raises(TypeError):
+        SkyhookSMC()
+    flc = FuzzyController(CONTROL.K_e, CONTROL.K_ec, CONTROL.K_u)
+    with pytest.raises(TypeError):
+        HybridFSMC(flc, skyhook_smc())
+
+
+def test_the_loop_builds_the_laws_from_the_parameters():
+    """Every gain of ControlParams reaches its law unchanged; β per controller (flc 1, smc 0, fsmc beta)."""
+    control = dataclasses.replace(CONTROL, K_e=3.0, K_ec=7.0, K_u=900.0, smc_lambda=0.03, smc_phi=1e-3,
+                                  smc_K=800.0, skyhook_c0=100.0, beta=0.25, period_s=2.0, controller="fsmc")
+    law = make_law(control, 120.0)
+    assert (law.flc.K_e, law.flc.K_ec, law.flc.K_u) == (3.0, 7.0, 900.0)
+    assert (law.smc.lam, law.smc.phi, law.smc.K, law.smc.c0, law.smc.k_axial, law.smc.dt) == (
+        0.03, 1e-3, 800.0, 100.0, 120.0, 2.0)
+    assert law.beta == 0.25
+    assert make_law(dataclasses.replace(control, controller="flc"), 120.0).beta == 1.0
+    assert make_law(dataclasses.replace(control, controller="smc"), 120.0).beta == 0.0
 
 
 def _physical(flc, e_n, ec_n):
@@ -75,7 +115,7 @@ def test_rule_table_is_signed_anti_diagonal():
 
 @pytest.mark.parametrize("e_n, ec_n", [(0.05, 0.0), (0.3, 0.0), (1.0, 0.0), (0.2, 0.2), (0.5, 1.0), (0.02, 0.5)])
 def test_lagging_spin_shortens_and_leading_spin_lengthens(flc, e_n, ec_n):
-    # Spec §5: e > 0 with ec >= 0 is a lagging spin -> dL < 0 (shorter tether,
+    # docs/model.md §5.1: e > 0 with ec >= 0 is a lagging spin -> dL < 0 (shorter tether,
     # lower inertia, faster spin); the mirror case lengthens.
     e, ec = _physical(flc, e_n, ec_n)
     assert flc(e, ec) < 0.0
@@ -108,15 +148,23 @@ def test_output_stays_below_K_u(flc):
     assert np.abs(dL).max() > 0.85 * flc.K_u
 
 
-def test_bad_gain_is_rejected():
-    with pytest.raises(ValueError, match="K_e"):
-        FuzzyController(K_e=0.0)
+@pytest.mark.parametrize("law, name, value, allowed", [
+    (lambda v: FuzzyController(v, CONTROL.K_ec, CONTROL.K_u), "K_e", 0.0, "(0, inf)"),
+    (lambda v: FuzzyController(CONTROL.K_e, CONTROL.K_ec, v), "K_u", float("inf"), "(0, inf)"),
+    (lambda v: SkyhookSMC(CONTROL.smc_lambda, v, CONTROL.smc_K, CONTROL.skyhook_c0, K_AXIAL, 1.0), "phi", -1e-3,
+     "(0, inf)"),
+    (lambda v: SkyhookSMC(CONTROL.smc_lambda, CONTROL.smc_phi, CONTROL.smc_K, v, K_AXIAL, 1.0), "c0", -1.0, "[0, inf)"),
+])
+def test_bad_gain_is_rejected_with_the_parameters_range(law, name, value, allowed):
+    """The range in the message is ControlParams' own (the laws check against it, not a copy)."""
+    with pytest.raises(ParameterError, match=rf"^{name} = .* is outside the allowed range {re.escape(allowed)}$"):
+        law(value)
 
 
 # -- SkyhookSMC -------------------------------------------------------------------
 
 def test_smc_boundary_layer_limits_output():
-    smc = SkyhookSMC(lam=0.01, phi=5e-4, K=2500.0, c0=0.0)
+    smc = skyhook_smc(skyhook_c0=0.0)
     for e, ec in [(1e3, 1e3), (-1e3, -1e3), (0.1, 1e-3), (-0.5, 0.0)]:
         u, info = smc(e, ec, 0.0, ec_dot=0.0)
         assert abs(u) <= smc.K
@@ -127,9 +175,9 @@ def test_smc_boundary_layer_limits_output():
 
 
 def test_smc_linear_inside_boundary_layer():
-    # |s| << phi: tanh(x) = x - x^3/3, so u = -K s/phi to relative (s/phi)^2/3 ~ 3e-7
-    smc = SkyhookSMC(c0=0.0)
-    e, ec = 1e-4, -5e-7  # s = 5e-7 rad/s = 1e-3 phi
+    # |s| << phi: tanh(x) = x - x^3/3, so u = -K s/phi to relative (s/phi)^2/3 ~ 2e-8
+    smc = skyhook_smc(skyhook_c0=0.0)
+    e, ec = 1e-4, -5e-7  # s = 5e-7 rad/s = 2.5e-4 phi
     u, info = smc(e, ec, 0.0, ec_dot=0.0)
     assert info["s"] == pytest.approx(ec + smc.lam * e, rel=1e-15)
     assert u == pytest.approx(-smc.K * info["s"] / smc.phi, rel=1e-6)
@@ -138,14 +186,14 @@ def test_smc_linear_inside_boundary_layer():
 @pytest.mark.parametrize("e, ec", [(0.05, 0.0), (0.01, 1e-4), (0.1, -5e-4)])
 def test_smc_lagging_spin_shortens(e, ec):
     # s = ec + lam*e > 0 for these (lam*e >= |ec|) -> dL < 0; the mirror lengthens
-    smc = SkyhookSMC(c0=0.0)
+    smc = skyhook_smc(skyhook_c0=0.0)
     assert smc(e, ec, 0.0)[0] < 0.0
     assert smc(-e, -ec, 0.0)[0] > 0.0
 
 
 def test_skyhook_term_sign_and_size():
     # outward elastic velocity -> shorten by (c0/k)*xi_dot: raises tension by c0*xi_dot
-    smc = SkyhookSMC()
+    smc = skyhook_smc()
     for xi_dot in (0.3, -0.3):
         u, info = smc(0.0, 0.0, xi_dot, ec_dot=0.0)
         assert info["u_sky"] == pytest.approx(-(smc.c0 / smc.k_axial) * xi_dot, rel=1e-15)
@@ -154,7 +202,7 @@ def test_skyhook_term_sign_and_size():
 
 
 def test_lyapunov_terms_exact_and_differenced():
-    smc = SkyhookSMC(lam=0.02, dt=0.5)
+    smc = skyhook_smc(smc_lambda=0.02, period_s=0.5)
     e, ec, ec_dot = 0.03, -2e-4, 1e-6
     _, info = smc(e, ec, 0.0, ec_dot=ec_dot)
     s = ec + 0.02 * e
@@ -170,11 +218,11 @@ def test_lyapunov_terms_exact_and_differenced():
 
 
 def test_smc_state_round_trip():
-    a = SkyhookSMC()
+    a = skyhook_smc()
     a(0.02, 1e-4, 0.0)
     saved = a.get_state()
     expected = a(0.03, 2e-4, 0.0)[1]["V_dot"]
-    b = SkyhookSMC()
+    b = skyhook_smc()
     b.set_state(saved)
     assert b(0.03, 2e-4, 0.0)[1]["V_dot"] == expected
 
@@ -184,8 +232,8 @@ def test_smc_state_round_trip():
 @pytest.mark.parametrize("beta", [-0.1, 1.0001, float("nan")])
 def test_beta_outside_unit_interval_is_rejected(flc, beta):
     with pytest.raises(ValueError, match=r"beta.*\[0, 1\]"):
-        HybridFSMC(flc, SkyhookSMC(), beta)
-    hybrid = HybridFSMC(flc, SkyhookSMC(), 0.5)
+        HybridFSMC(flc, skyhook_smc(), beta)
+    hybrid = HybridFSMC(flc, skyhook_smc(), 0.5)
     with pytest.raises(ValueError, match=r"beta.*\[0, 1\]"):
         hybrid.beta = beta
 
@@ -196,8 +244,8 @@ def test_hybrid_weighting(flc, beta):
     # rounding only, rel 1e-12
     e, ec, xi_dot, ec_dot = 0.04, 2e-4, 0.2, 1e-6
     u_flc = flc(e, ec)
-    u_smc, _ = SkyhookSMC()(e, ec, xi_dot, ec_dot=ec_dot)
-    u, info = HybridFSMC(flc, SkyhookSMC(), beta)(e, ec, xi_dot, ec_dot=ec_dot)
+    u_smc, _ = skyhook_smc()(e, ec, xi_dot, ec_dot=ec_dot)
+    u, info = HybridFSMC(flc, skyhook_smc(), beta)(e, ec, xi_dot, ec_dot=ec_dot)
     assert u == pytest.approx(beta * u_flc + (1.0 - beta) * u_smc, rel=1e-12)
     assert info["u_flc"] == u_flc and info["u_skyhook_smc"] == u_smc
     assert info["V"] > 0.0 and info["beta"] == beta

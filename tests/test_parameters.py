@@ -1,18 +1,21 @@
 """Parameters: defaults, TOML round trip, and one-line errors naming the parameter and its range."""
 
+import math
+
 import pytest
 
 from mmet_mb import Parameters, ParameterError
-from mmet_mb.parameters import set_parameter
+from mmet_mb.parameters import check_range, set_parameter
 
 
-def test_spec_defaults():
-    """SPEC §2 derived numbers: A = 5.89e-5 m², sub-span mass ≈ 2857 kg, EA/L0 ≈ 133 N/m."""
+def test_derived_defaults():
+    """docs/model.md §2.3's derived numbers: A = 5.89e-5 m², sub-span mass ≈ 2857 kg, EA/L0 ≈ 133 N/m
+    (each printed to 3 digits, hence 1e-3; EA/L0 = 133.1, hence 3e-3), μ = 3.98783e14 m³/s² (6 digits)."""
     t = Parameters().tether
     assert t.area_m2 == pytest.approx(5.89e-5, rel=1e-3)
     assert t.subspan_mass_kg == pytest.approx(2857, rel=1e-3)
     assert t.axial_stiffness_N_m == pytest.approx(133, rel=3e-3)
-    assert Parameters().orbit.mu == pytest.approx(3.98783e14, rel=2e-6)  # spec prints 6 digits
+    assert Parameters().orbit.mu == pytest.approx(3.98783e14, rel=2e-6)
 
 
 def test_toml_round_trip(tmp_path):
@@ -51,3 +54,33 @@ def test_set_parameter_validates_and_coerces():
     assert p.tether.length_m == 25000.0
     with pytest.raises(ParameterError, match="tether.damping_ratio"):
         set_parameter(p, "tether.damping_ratio", -0.1)
+
+
+def test_skyhook_damping_is_half_critical_for_a_payload_on_one_subspan():
+    """c0 = ½ · 2·sqrt(k·m_P), k = EA/L0 (docs/model.md §5.5): 364.9 N s/m, stored rounded to 365."""
+    p = Parameters()
+    half_critical = math.sqrt(p.tether.axial_stiffness_N_m * p.payload.mass_kg)
+    assert p.control.skyhook_c0 == pytest.approx(half_critical, abs=0.5)   # rounded to the N s/m
+    assert p.control.skyhook_c0 / p.tether.axial_stiffness_N_m == pytest.approx(2.7, abs=0.05)
+
+
+def test_check_range_uses_the_fields_range():
+    assert check_range("control.beta", 1) == 1.0
+    with pytest.raises(ParameterError, match=r"^beta = 1.5 is outside the allowed range \[0, 1\]$"):
+        check_range("control.beta", 1.5, "beta")
+    with pytest.raises(ParameterError, match=r"^control.smc_phi = nan rad/s is outside the allowed range \(0, inf\)$"):
+        check_range("control.smc_phi", math.nan)
+
+
+def test_solver_method_is_retired_but_old_files_still_load(tmp_path):
+    """Every model runs RK44, so solver.method is gone; files written with it ("auto", "RK44") load."""
+    assert not hasattr(Parameters().solver, "method")
+    for value in ("auto", "RK44"):
+        assert Parameters.from_toml_string(f'[solver]\nmethod = "{value}"\n') == Parameters()
+    with pytest.raises(ParameterError, match=r"^solver.method = 'RK67' is not available: .*RK44"):
+        Parameters.from_toml_string('[solver]\nmethod = "RK67"\n')
+
+
+def test_reentry_floor_is_the_earth_radius_plus_100_km():
+    o = Parameters().orbit
+    assert o.reentry_floor_m == o.earth_radius_m + 100e3

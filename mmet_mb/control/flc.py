@@ -1,4 +1,4 @@
-"""Mamdani fuzzy-logic controller for spin-up tracking (thesis ch. 8, spec §5).
+"""Mamdani fuzzy-logic controller for spin-up tracking (thesis ch. 8, docs/model.md §5.2).
 
 Inputs are the spin tracking error ``e = psi_ref - psi_inertial`` (rad) and its
 rate ``ec = de/dt`` (rad/s); the output is the tether length change ``dL`` (m)
@@ -11,8 +11,9 @@ the gains K_e, K_ec, K_u are the only link to physical units. That makes the
 lookup table (``__call__``) independent of the gains: retuning a controller
 is an attribute assignment, and tables are shared between instances.
 
-The thesis' rule table and membership parameters are not available (spec,
-preamble); the ones here are project defaults, documented below.
+The thesis' rule table and membership parameters are not available; the
+ones here are project defaults, documented below. The gains have no defaults
+here: they are ``ControlParams`` fields (mmet_mb/parameters.py).
 """
 
 from __future__ import annotations
@@ -24,6 +25,8 @@ import warnings
 import numpy as np
 import skfuzzy as fuzz
 from skfuzzy import control as ctrl
+
+from ..parameters import check_range
 
 TERMS = ("NB", "NM", "NS", "ZE", "PS", "PM", "PB")
 
@@ -150,18 +153,15 @@ class FuzzyController:
     Parameters
     ----------
     K_e : float
-        Input gain of e, 1/rad: e = 1/K_e saturates the universe. Default
-        10 /rad, i.e. full scale at 0.1 rad, the top of the expected error
-        range 0.01-0.1 rad.
+        Input gain of e, 1/rad (``control.K_e``): e = 1/K_e saturates the
+        universe.
     K_ec : float
-        Input gain of ec, s/rad: ec = 1/K_ec saturates. Default 1000 s/rad,
-        full scale at 1e-3 rad/s, the top of the expected range 1e-4-1e-3
-        rad/s; a 0.1 rad error drifting over ~100 s.
+        Input gain of ec, s/rad (``control.K_ec``): ec = 1/K_ec saturates.
     K_u : float
-        Output gain, m per normalised unit. Default 2500 m = 0.05*L0, the dL
-        bound of spec §5. Centroid defuzzification never reaches the universe
-        edge: the largest output is 0.889*K_u (~2220 m by default), so the
-        default stays inside the bound. The reel limits belong to the loop.
+        Output gain, m per normalised unit (``control.K_u``). Centroid
+        defuzzification never reaches the universe edge: the largest output
+        is 0.889*K_u, so K_u at the dL bound keeps the FLC inside it. The
+        reel limits belong to the loop.
     resolution : int
         Nodes per normalised input axis of the lookup table used by
         ``__call__`` (default 101, a step of 0.02 on [-1, 1]).
@@ -170,16 +170,15 @@ class FuzzyController:
         table build (default 201, a step of 0.01, SIGMA/12; doubling it
         moves the output by < 1e-4*K_u).
 
-    The defaults are starting points for the lead's tuning on the default
-    scenario; the gains are plain attributes and can be changed at any time
-    (the lookup table does not depend on them).
+    The gains are required, their defaults and ranges live in ``ControlParams``
+    (docs/model.md §5.5); they are plain attributes and can be changed at any
+    time (the lookup table does not depend on them).
     """
 
-    def __init__(self, K_e: float = 10.0, K_ec: float = 1000.0, K_u: float = 2500.0,
-                 resolution: int = 101, universe_points: int = 201):
+    def __init__(self, K_e: float, K_ec: float, K_u: float, *, resolution: int = 101,
+                 universe_points: int = 201):
         for name, value in (("K_e", K_e), ("K_ec", K_ec), ("K_u", K_u)):
-            if not (np.isfinite(value) and value > 0.0):
-                raise ValueError(f"{name} must be a positive finite number, got {value!r}")
+            check_range(f"control.{name}", value, name)
         if resolution < 2 or universe_points < 2:
             raise ValueError("resolution and universe_points must be at least 2")
         self.K_e = float(K_e)

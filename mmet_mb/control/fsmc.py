@@ -1,4 +1,4 @@
-"""Hybrid fuzzy sliding-mode controller (thesis ch. 9, spec §5).
+"""Hybrid fuzzy sliding-mode controller (thesis ch. 9, docs/model.md §5.4).
 
 u = beta * u_FLC + (1 - beta) * u_SkyhookSMC, the SMC part including its
 skyhook term: beta = 1 is the FLC alone, beta = 0.5 the thesis' FSMC,
@@ -9,15 +9,11 @@ stays current if beta is changed mid-run.
 
 from __future__ import annotations
 
+from ..parameters import check_range
 from .flc import FuzzyController
 from .smc import SkyhookSMC
 
 
-def _checked_beta(beta: float) -> float:
-    beta = float(beta)
-    if not (0.0 <= beta <= 1.0):  # also rejects NaN
-        raise ValueError(f"beta must be in the range [0, 1], got {beta!r}")
-    return beta
 
 
 class HybridFSMC:
@@ -28,10 +24,11 @@ class HybridFSMC:
     flc : FuzzyController
     smc : SkyhookSMC
     beta : float
-        Weight of the FLC, dimensionless, in [0, 1]. Default 0.5 (FSMC).
+        Weight of the FLC, dimensionless, in [0, 1] (``control.beta``; 0.5 is
+        the thesis' FSMC).
     """
 
-    def __init__(self, flc: FuzzyController, smc: SkyhookSMC, beta: float = 0.5):
+    def __init__(self, flc: FuzzyController, smc: SkyhookSMC, beta: float):
         self.flc = flc
         self.smc = smc
         self.beta = beta
@@ -42,7 +39,7 @@ class HybridFSMC:
 
     @beta.setter
     def beta(self, value: float) -> None:
-        self._beta = _checked_beta(value)
+        self._beta = check_range("control.beta", value, "beta")
 
     def __call__(self, e: float, ec: float, xi_dot: float,
                  ec_dot: float | None = None) -> tuple[float, dict[str, float]]:

@@ -1,4 +1,4 @@
-"""Sliding-mode controller with skyhook axial damping (thesis ch. 9, spec §5).
+"""Sliding-mode controller with skyhook axial damping (thesis ch. 9, docs/model.md §5.3).
 
 Output: the tether length change dL (m) of the commanded unstretched sub-span
 length, the sum of
@@ -28,47 +28,43 @@ from __future__ import annotations
 
 import math
 
-# Project defaults (spec §2): sub-span axial stiffness EA/L0 with E = 113 GPa,
-# A = pi*(5 mm^2 - 2.5 mm^2) = 5.89e-5 m^2, L0 = 50 km.
-K_AXIAL_DEFAULT = 113e9 * math.pi * (0.005**2 - 0.0025**2) / 50e3  # N/m, ~133.1
-# Skyhook damping: half of critical, c_crit = 2*sqrt(k*M_P), for the 1000 kg
-# payload on one sub-span spring; c0/k ~ 2.7 s.
-C0_DEFAULT = 0.5 * 2.0 * math.sqrt(K_AXIAL_DEFAULT * 1000.0)  # N*s/m, ~365
+from ..parameters import check_range
 
 
 class SkyhookSMC:
     """Sliding-mode spin tracking plus skyhook axial damping; output dL (m).
 
+    Every argument is required: the gains' defaults and ranges live in
+    ``ControlParams`` (mmet_mb/parameters.py, docs/model.md §5.5), the
+    stiffness in ``TetherParams.axial_stiffness_N_m``.
+
     Parameters
     ----------
     lam : float
-        Sliding-surface slope lambda, 1/s: on s = 0 the error decays as
-        exp(-lam*t). Default 0.01 /s (a 100 s time constant, the e/ec ratio
-        of the expected signals, 0.1 rad against 1e-3 rad/s).
+        Sliding-surface slope lambda, 1/s (``control.smc_lambda``): on s = 0
+        the error decays as exp(-lam*t).
     phi : float
-        Boundary-layer width, rad/s. Default 5e-4 rad/s, so a 0.1 rad error
-        (lam*e = 1e-3 rad/s) drives the switching term to tanh(2) = 96 % of K,
-        matching the FLC's default full scale.
+        Boundary-layer width, rad/s (``control.smc_phi``).
     K : float
-        Switching gain, m. Default 2500 m = 0.05*L0, the dL bound.
+        Switching gain, m (``control.smc_K``); 0 leaves the skyhook term alone.
     c0 : float
-        Skyhook damping coefficient, N*s/m. Default C0_DEFAULT (~365 N*s/m).
+        Skyhook damping coefficient, N*s/m (``control.skyhook_c0``).
     k_axial : float
-        Sub-span axial stiffness EA/L0, N/m. Default K_AXIAL_DEFAULT (~133 N/m).
+        Sub-span axial stiffness EA/L0, N/m (``TetherParams.axial_stiffness_N_m``).
     dt : float
-        Control period, s, used to difference s when ``ec_dot`` is not
-        passed. Default 1 s (spec §5 default control period).
-
-    Defaults are starting points for the lead's tuning on the default scenario.
+        Interval, s, over which successive s values are differenced when
+        ``ec_dot`` is not passed: the control period (the loop sets it to
+        each actual hold interval).
     """
 
-    def __init__(self, lam: float = 0.01, phi: float = 5e-4, K: float = 2500.0,
-                 c0: float = C0_DEFAULT, k_axial: float = K_AXIAL_DEFAULT, dt: float = 1.0):
-        for name, value in (("lam", lam), ("phi", phi), ("K", K), ("k_axial", k_axial), ("dt", dt)):
+    def __init__(self, lam: float, phi: float, K: float, c0: float, k_axial: float, dt: float):
+        check_range("control.smc_lambda", lam, "lam")
+        check_range("control.smc_phi", phi, "phi")
+        check_range("control.smc_K", K, "K")
+        check_range("control.skyhook_c0", c0, "c0")
+        for name, value in (("k_axial", k_axial), ("dt", dt)):
             if not (math.isfinite(value) and value > 0.0):
                 raise ValueError(f"{name} must be a positive finite number, got {value!r}")
-        if not (math.isfinite(c0) and c0 >= 0.0):
-            raise ValueError(f"c0 must be a non-negative finite number, got {c0!r}")
         self.lam = float(lam)
         self.phi = float(phi)
         self.K = float(K)
