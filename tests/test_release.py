@@ -25,6 +25,7 @@ from mmet_mb.figures import plot_release_orbits
 from mmet_mb.release import (ReentryWarning, ReleaseAt, ReleaseNotFound, ReleaseWhen, hermite_crossing, in_window,
                              parse_release_when, release_bodies, release_table, simulate_with_release)
 from mmet_mb.builders.rigid import payload_arm_m
+from png_support import TAB_BLUE, TAB_RED, colour_pixels
 
 TWO_PI = 2 * math.pi
 
@@ -91,15 +92,10 @@ def test_independent_elements_against_curtis_example_4_3():
 
 
 def assert_draws_both_payload_orbits(png: Path) -> None:
-    """The orbits plot holds pixels of both payloads' line colours (tab:red, tab:blue). A file-size bound
-    would not do: an empty 7-inch axes at 120 dpi is already 13 kB."""
-    import matplotlib.image
-    rgb = matplotlib.image.imread(png)[..., :3]
-    for name, colour in (("payload1", (0.839, 0.153, 0.157)), ("payload2", (0.122, 0.467, 0.706))):
-        close = np.all(np.abs(rgb - np.array(colour)) < 0.02, axis=-1)
-        # The legend's sample line alone gives < 60 such pixels; a whole orbit (~1700 px long, anti-aliased)
-        # gives ~900 (measured on the perigee release).
-        assert close.sum() >= 300, f"{png.name}: no {name} orbit drawn"
+    """The orbits plot holds both payloads' orbits, in their line colours (tab:red, tab:blue). The legend's
+    sample line alone gives < 60 such pixels; a whole orbit (~1700 px long) ~900 (measured at perigee)."""
+    for name, colour in (("payload1", TAB_RED), ("payload2", TAB_BLUE)):
+        assert colour_pixels(png, colour) >= 300, f"{png.name}: no {name} orbit drawn"
 
 
 # -- (1) perigee release of a rigid dumbbell ---------------------------------------------------------

@@ -17,6 +17,7 @@ from mmet_mb.builders.rigid import payload_arm_m
 from mmet_mb.cli import main
 from mmet_mb.metrics import METRICS
 from mmet_mb.sweep import load_sweep, parse_sweep, run_sweep
+from png_support import COLOUR_CYCLE, colour_pixels
 
 TORQUE_SWEEP = """
 [sweep]
@@ -239,7 +240,8 @@ def test_a_diverged_case_keeps_its_partial_samples(spec, tmp_path, monkeypatch):
     row = outcome.summary.iloc[2]
     assert row["status"] == "diverged" and row["message"].endswith("a test's reason")
     partial = xr.load_dataset(tmp_path / "div" / "cases" / "case_0002.partial.nc")
-    assert partial.sizes["t"] == 21 and not (tmp_path / "div" / "cases" / "case_0002.nc").exists()
+    half_run_samples = round(spec.orbits / 2 * Parameters().solver.samples_per_orbit) + 1   # t = 0 included
+    assert partial.sizes["t"] == half_run_samples and not (tmp_path / "div" / "cases" / "case_0002.nc").exists()
     assert list(outcome.summary["status"][:2]) == ["complete", "complete"]
 
 
@@ -260,7 +262,10 @@ def test_cli_sweep_on_a_cluster_and_one_line_errors(sweep_file, cluster, tmp_pat
     assert main(["sweep", str(sweep_file), "--out", str(out), "--dask", cluster.scheduler_address,
                  "--no-progress"]) == 0
     printed = capsys.readouterr().out
-    assert printed.startswith("sweep torque: 3 cases, 3 run, 0 reused, 0 failed") and (out / "summary.csv").exists()
+    spec = load_sweep(sweep_file)
+    n = len(spec.cases)
+    assert printed.startswith(f"sweep {spec.name}: {n} cases, {n} run, 0 reused, 0 failed")
+    assert (out / "summary.csv").exists()
     bad = tmp_path / "bad.toml"
     bad.write_text(TORQUE_SWEEP.replace("[5e4, 1e5, 2e5]", "5e4"))
     assert main(["sweep", str(bad), "--out", str(tmp_path / "x"), "--no-progress"]) == 2
@@ -287,6 +292,10 @@ def test_sweep_torque_example(cluster, tmp_path):
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     png = module.main(out_dir=tmp_path / "example", orbits=0.05, dask_address=cluster.scheduler_address)
-    assert png.is_file() and png.stat().st_size > 10_000 and png.suffix == ".png"
     summary = pd.read_csv(tmp_path / "example" / "summary.csv")
+    # One ψ̇ curve per case across the left panel (~500 px wide), in the colour cycle's order; the
+    # right panel adds its own to the first two colours only (measured 640–1360 pixels per colour).
+    assert len(summary) <= len(COLOUR_CYCLE)
+    for case, colour in zip(summary["case"], COLOUR_CYCLE):
+        assert colour_pixels(png, colour) >= 150, f"case {case}: no curve in {png.name}"
     assert (summary["status"] == "complete").all() and summary["psi_dot_end"].is_monotonic_increasing
