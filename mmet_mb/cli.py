@@ -177,6 +177,7 @@ def _orbits(text: str, flag: str = "--orbits", alternatives: str = "") -> float:
 
 def build_parser() -> argparse.ArgumentParser:
     from .builders import MODELS
+    from .parameters import VIEWER_HOST, VIEWER_PORT
     parser = argparse.ArgumentParser(prog="mmet-mb", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
 
@@ -223,8 +224,8 @@ def build_parser() -> argparse.ArgumentParser:
     fig.set_defaults(func=cmd_figures)
 
     def server_options(p):
-        p.add_argument("--host", default="127.0.0.1", help="bind address (default 127.0.0.1: this machine only)")
-        p.add_argument("--port", type=int, default=8080, help="port (0: any free port)")
+        p.add_argument("--host", default=VIEWER_HOST, help=f"bind address (default {VIEWER_HOST}: this machine only)")
+        p.add_argument("--port", type=int, default=VIEWER_PORT, help=f"port (default {VIEWER_PORT}; 0: any free port)")
 
     view = sub.add_parser("view", help="browser viewer of a results file")
     view.add_argument("results")

@@ -9,6 +9,7 @@ from matplotlib.figure import Figure   # Agg canvas; no pyplot global state
 from matplotlib.patches import Circle
 
 from ..orbit import conic_points_from_elements, perifocal_to_eci, state_from_elements
+from ..parameters import REENTRY_MARGIN_M
 from ..release.summary import release_summary
 from ..results import Results
 
@@ -25,7 +26,7 @@ def plot_release_orbits(results: Results, path: str | Path) -> Path:
     R_E = p.orbit.earth_radius_m / 1e3
     ax.add_patch(Circle((0, 0), R_E, color="#9cc3e6", zorder=0, label="Earth"))
     ax.add_patch(Circle((0, 0), s["release_perigee_floor_m"] / 1e3, fill=False, ls=":", color="0.5",
-                            label="Earth radius + 100 km"))
+                            label=f"Earth radius + {REENTRY_MARGIN_M / 1e3:g} km"))
     styles = {"system": ("0.4", "--"), "facility": ("k", "-"), "payload1": ("tab:red", "-"), "payload2": ("tab:blue", "-")}
     extent = R_E
     for key in str(s["release_rows"]).split(","):

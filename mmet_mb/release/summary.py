@@ -14,9 +14,13 @@ import xarray as xr
 from .. import orbit as kepler
 from ..errors import ParameterError
 from ..observables import States, scalar_observables
+from ..parameters import REENTRY_MARGIN_M
 from ..results import Results
 from ..scene import Scene
 from .condition import TWO_PI
+
+
+_FLOOR_TEXT = f"Earth radius + {REENTRY_MARGIN_M / 1e3:g} km"
 
 
 class ReentryWarning(UserWarning):
@@ -118,7 +122,7 @@ def summarise_release(scene: Scene, states: States, *, warn: bool = True) -> dic
                release_lowest_perigee_body=lowest, release_reentry_bodies=",".join(low))
     if low and warn:
         text = ", ".join(f"{n} ({perigees[n] / 1e3:.1f} km)" for n in low)
-        warnings.warn(f"released bodies with perigee below Earth radius + 100 km = {floor / 1e3:.1f} km: {text}",
+        warnings.warn(f"released bodies with perigee below {_FLOOR_TEXT} = {floor / 1e3:.1f} km: {text}",
                       ReentryWarning, stacklevel=3)
     return out
 
@@ -162,8 +166,8 @@ def release_table(results: Results | xr.Dataset | dict) -> str:
                  "Δv relative to its velocity (radial, along-track, normal)")
     floor, low = s["release_perigee_floor_m"], s.get("release_reentry_bodies", "")
     if low:
-        lines.append(f"RE-ENTRY WARNING: perigee below {floor / 1e3:.1f} km (Earth radius + 100 km): {low}")
+        lines.append(f"RE-ENTRY WARNING: perigee below {floor / 1e3:.1f} km ({_FLOOR_TEXT}): {low}")
     else:
-        lines.append(f"re-entry check: every body's perigee is above {floor / 1e3:.1f} km (Earth radius + 100 km); "
+        lines.append(f"re-entry check: every body's perigee is above {floor / 1e3:.1f} km ({_FLOOR_TEXT}); "
                      f"lowest {s['release_lowest_perigee_m'] / 1e3:.3f} km ({s['release_lowest_perigee_body']})")
     return "\n".join(lines)
