@@ -16,7 +16,9 @@ def load(name):
 
 
 def test_kepler_example():
-    assert load("kepler_check").main(1.0) < 1.0        # metres: the Kepler test's bound
+    # metres: the bound of test_rigid_models' Kepler test over Tn = 4.01 (RK44 at the rigid step: 8 cm
+    # there, docs/model.md §7.1), which the shorter run here meets a fortiori
+    assert load("kepler_check").main(1.0) < 1.0
 
 
 def test_rigid_spinup_example():

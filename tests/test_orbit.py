@@ -13,7 +13,7 @@ def test_thesis_time_spans():
     """Thesis p. 3 (eq. 1.1.11): Tn = 40.01 → 3.18183e5 s, Tn = 400.01 → 3.1811e6 s, Tn = 4.01 → 3.1890e4 s.
 
     The thesis prints 3.1899e4 s for Tn = 4.01, which does not match its own T (the other two spans
-    agree to 1e-5); SPEC §1 reads it as a typo for 3.1890e4. Tolerance 1e-4 relative (the printed
+    agree to 1e-5); docs/model.md §1.2 reads it as a typo for 3.1890e4. Tolerance 1e-4 relative (the printed
     precision of 3.1811e6 is 5 digits).
     """
     T = Parameters().orbit.period_s
@@ -22,7 +22,7 @@ def test_thesis_time_spans():
 
 
 def test_period_of_the_thesis_orbit():
-    """T = 2π sqrt(a^3/μ) with r_per = 6.89e6 m, e = 0.2, μ = 6.6742e-11 · 5.975e24 (SPEC §1: ≈ 7952.5 s)."""
+    """T = 2π sqrt(a^3/μ) with r_per = 6.89e6 m, e = 0.2, μ = 6.6742e-11 · 5.975e24 (docs/model.md §1.1: 7952.53 s)."""
     o = Parameters().orbit
     assert o.semi_major_axis_m == pytest.approx(8.6125e6, rel=1e-12)
     assert o.apogee_radius_m == pytest.approx(1.0335e7, rel=1e-12)
