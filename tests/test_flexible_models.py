@@ -15,6 +15,7 @@ import pytest
 
 from mmet_mb import Parameters, build, simulate
 from mmet_mb.builders.tether import LengthCommand
+from mmet_mb.energy import energy_audit
 from mmet_mb.observables import States
 from mmet_mb.parameters import subspan_positions
 from mmet_mb.simulation import solver_settings
@@ -111,8 +112,7 @@ def lumped_chain(p: Parameters):
 
 
 def audit(results):
-    d = results.ds
-    return (d.E_kin + d.E_grav + d.E_elastic - d.W_motor - d.W_reel + d.E_dissipated).values
+    return energy_audit(results)   # the one audit (mmet_mb.energy); test_energy_audit checks it independently
 
 
 def spin_kinetic_energy(results, scene):
