@@ -18,6 +18,7 @@ from typing import Any
 
 import tomli_w
 
+from .orbit import period as kepler_period
 from .errors import ParameterError
 
 INF = math.inf
@@ -28,7 +29,8 @@ VIEWER_PORT = 8080
 # Parameters that existed once and are accepted, and ignored, with one of these values so that older
 # results files and parameter files still load; any other value is an error naming the reason.
 RETIRED_PARAMETERS = {
-    "solver.method": (("auto", "RK44"), "every model is integrated by explicit RK44 at a fixed step (docs/model.md §7.1)"),
+    "solver.method": (("auto", "RK44"),
+                      "every model is integrated by explicit RK44 at a fixed step (docs/model.md §7.1)"),
 }
 
 
@@ -70,7 +72,7 @@ class OrbitParams:
     @property
     def period_s(self) -> float:
         """Orbital period T = 2π sqrt(a^3/μ), s (thesis eq. 1.1.9)."""
-        return 2.0 * math.pi * math.sqrt(self.semi_major_axis_m**3 / self.mu)
+        return kepler_period(self.semi_major_axis_m, self.mu)
 
     @property
     def mean_motion(self) -> float:
@@ -172,7 +174,7 @@ class InitialParams:
 
 @dataclass
 class SolverParams:
-    """Time integration (explicit RK44 at a fixed step for every model, docs/model.md §7.1) and output sampling."""
+    """Time integration (explicit RK44 at a fixed step, docs/model.md §7.1) and output sampling."""
 
     max_step_s: float = _p(0.0, "s", 0, None, doc="0 = the model's default; the step divides the sample interval")
     samples_per_orbit: int = _p(400, "1", 4, 100000)
@@ -185,8 +187,8 @@ class ControlParams:
     """Spin-up tracking by tether length (docs/model.md §5, thesis ch. 8–9).
 
     The gains are project defaults, tuned on the default ``discrete_flexible`` scenario over Tn = 1 and
-    4.01 (docs/model.md §5.5, BENCHMARKS.md "Controller tuning"); the control laws take them as
-    required arguments, so these are their only defaults. The first settings, K_e = 10 /rad and K_ec = 1000 s/rad,
+    4.01 (docs/model.md §5.5, BENCHMARKS.md "Controller tuning"). The control laws take them as required
+    arguments, so these are their only defaults. The first settings, K_e = 10 /rad and K_ec = 1000 s/rad,
     made the FLC chase the gravity-gradient ripple of ψ̇ (about ±3e-4 rad/s at twice the spin rate).
     It then drove the reel bang-bang at its rate limit and tracked worse than no control. K_ec = 20 s/rad
     fixes that, and K_e = 5 /rad gives a tracking time constant of a few hundred seconds. With
