@@ -20,9 +20,17 @@ pytestmark = [pytest.mark.slow, pytest.mark.timeout(1200)]
 
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGES = ("mmet_mb", "viewer")
-# Not part of the source: build output, caches and run outputs that a working checkout may hold.
-NOT_SOURCE = shutil.ignore_patterns(".git", "build", "dist", "*.egg-info", "__pycache__", "*.pyc",
-                                    ".pytest_cache", "out", "figures", "*.nc", "venv", ".venv")
+# Not part of the source: caches anywhere, and build output, run outputs and environments at the top
+# (only there: mmet_mb/figures/ is a package, ./figures/ is the README main command's output).
+CACHES = shutil.ignore_patterns("__pycache__", "*.pyc", "*.egg-info", ".pytest_cache")
+TOP_LEVEL_OUTPUT = {".git", "build", "dist", "out", "figures", "venv", ".venv"}
+
+
+def not_source(folder, names):
+    ignored = set(CACHES(folder, names))
+    if Path(folder) == ROOT:
+        ignored |= TOP_LEVEL_OUTPUT.intersection(names) | {n for n in names if n.endswith(".nc")}
+    return ignored
 
 
 def run(cmd, cwd, env, timeout_s=900):
@@ -44,7 +52,7 @@ def installed(tmp_path_factory):
     # Build from a copy: setuptools keeps build/lib between builds, so a module deleted from the checkout
     # could survive in a wheel built in place, and the checkout stays free of build output.
     source = tmp / "source"
-    shutil.copytree(ROOT, source, ignore=NOT_SOURCE)
+    shutil.copytree(ROOT, source, ignore=not_source)
     env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONHOME", "VIRTUAL_ENV")}
     env["MPLBACKEND"] = "Agg"
     run([sys.executable, "-m", "pip", "wheel", ".", "--no-deps", "-w", str(tmp / "dist")], source, env)
