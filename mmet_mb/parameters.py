@@ -217,6 +217,28 @@ class ControlParams:
 
 
 @dataclass
+class EnvironmentParams:
+    """The orbital environment beyond the point-mass field: J2 and atmospheric drag (docs/model.md §9).
+
+    Both are off by default; off adds no Exudyn item at all. The J2 pole is the frame's +Z axis (the
+    orbit's inclination is measured from it). J2 and its reference radius are the EGM-96/WGS-84 values
+    (Vallado, *Fundamentals of Astrodynamics and Applications*, 4th ed., 2013, Table D-1 and eq. 8-41);
+    the Earth's rotation rate is the IERS/WGS-84 ω_E.
+    """
+
+    j2: bool = _p(False, "", doc="apply the J2 zonal term")
+    j2_coefficient: float = _p(1.08262668e-3, "1", 0, 1e-1, doc="J2")
+    j2_reference_radius_m: float = _p(6378136.3, "m", 0, None, low_open=True,
+                                      doc="reference radius of the J2 coefficient (not orbit.earth_radius_m)")
+    drag: bool = _p(False, "", doc="apply atmospheric drag")
+    atmosphere: str = _p("exponential", "", choices=("exponential",),
+                         doc="exponential: Vallado (2013) Table 8-4 of base altitudes, densities, scale heights")
+    drag_coefficient: float = _p(2.2, "1", 0, 10, doc="C_D")
+    earth_rotation_rad_s: float = _p(7.2921159e-5, "rad/s", -1e-3, 1e-3,
+                                     doc="the atmosphere co-rotates with the Earth about +Z; drag acts on the relative velocity")
+
+
+@dataclass
 class Parameters:
     """All parameters of a scene. Build with defaults, then change what you need."""
 
@@ -228,6 +250,7 @@ class Parameters:
     initial: InitialParams = field(default_factory=InitialParams)
     solver: SolverParams = field(default_factory=SolverParams)
     control: ControlParams = field(default_factory=ControlParams)
+    environment: EnvironmentParams = field(default_factory=EnvironmentParams)
 
     # -- I/O --------------------------------------------------------------------------------------
     def to_dict(self) -> dict[str, dict[str, Any]]:
