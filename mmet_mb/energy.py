@@ -1,6 +1,6 @@
 """The energy audit: one table of the energy terms a run records, with the sign each enters with.
 
-    A(t) = E_kin + E_grav + E_elastic + E_dissipated − W_motor − W_reel
+    A(t) = E_kin + E_grav + E_grav_J2 + E_elastic + E_dissipated − W_motor − W_reel − W_drag
 
 Stored energies (kinetic, gravitational potential, elastic) and the energy the dampers took out
 (``E_dissipated``, accumulated) enter with +1; the work an actuator did on the system since t = 0
@@ -28,10 +28,12 @@ class AuditTerm:
 AUDIT_TERMS: tuple[AuditTerm, ...] = (
     AuditTerm("E_kin", +1.0, "kinetic energy of all bodies"),
     AuditTerm("E_grav", +1.0, "gravitational potential energy"),
+    AuditTerm("E_grav_J2", +1.0, "J2 part of the gravitational potential energy (environment.j2)"),
     AuditTerm("E_elastic", +1.0, "elastic energy of the tether springs"),
     AuditTerm("E_dissipated", +1.0, "energy dissipated by the dampers since t = 0"),
     AuditTerm("W_motor", -1.0, "work done by the motor torque since t = 0"),
     AuditTerm("W_reel", -1.0, "work done by the reel (length command) since t = 0"),
+    AuditTerm("W_drag", -1.0, "work done by atmospheric drag since t = 0 (environment.drag; negative)"),
 )
 REQUIRED_TERM = "E_kin"
 

@@ -59,6 +59,7 @@ UNITS = {
     "H": "kg m^2/s", "r_com": "m", "v_com": "m/s", "body_position": "m", "tether_position": "m",
     "theta_dot": "rad/s", "e": "rad", "ec": "rad/s", "u_ctrl": "m", "s": "rad/s", "V": "rad^2/s^2",
     "V_dot": "rad^2/s^3", "reel_rate": "m/s", "W_reel": "J",
+    "E_grav_J2": "J", "P_drag": "W", "W_drag": "J", "drag_force_max": "N", "density_com": "kg/m^3",
 }
 # Families of observables named by body: prefix → unit.
 UNIT_PREFIXES = {"axial_": "m", "torsion_": "rad", "pendular_": "rad", "eps_": "J/kg", "h_": "m^2/s"}

@@ -123,6 +123,8 @@ class Scene:
     length_command: object | None = None
     # Extra attributes a builder's observables put into the results (e.g. stress_warning).
     results_attrs: dict = field(default_factory=dict)
+    # J2 and drag items installed on the scene (mmet_mb.environment.install); None when both are off.
+    environment: dict | None = None
     assembled: bool = False
     # Python objects Exudyn calls back into (symbolic user functions, force elements): kept alive here.
     keep_alive: list = field(default_factory=list)

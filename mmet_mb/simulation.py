@@ -306,6 +306,9 @@ def _assemble_results(scene, grid, run: "_RunState", status, reason) -> Results:
         scalars["W_motor"] = cumulative_simpson(scalars["P_motor"], x=t, initial=0.0)
     elif "P_motor" in scalars:
         scalars["W_motor"] = np.zeros_like(scalars["P_motor"])
+    if "P_drag" in scalars:   # drag work, integrated over the samples like the motor's (mmet_mb.environment)
+        scalars["W_drag"] = (cumulative_simpson(scalars["P_drag"], x=t, initial=0.0) if len(t) > 2
+                             else np.zeros_like(scalars["P_drag"]))
     attrs = {"solver": "RK44 (explicit, fixed step)", "step_s": grid.step_s,
              "sample_interval_s": grid.sample_interval_s, "status": status, "status_reason": reason,
              "interrupted": int(status == "interrupted"), "requested_end_time_s": grid.end_time_s}

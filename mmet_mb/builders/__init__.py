@@ -62,4 +62,6 @@ def build(model: str, params: Parameters | None = None, *, torque_function=None,
     scene = builder(params if params is not None else Parameters(), **kwargs)
     from ..control.loop import install       # the tracking reference and, if asked, the controller
     install(scene)
+    from ..environment import install_environment   # J2 and drag; nothing when both are off
+    install_environment(scene)
     return scene

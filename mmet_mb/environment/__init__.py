@@ -1,0 +1,16 @@
+"""The orbital environment beyond the point-mass field: the Earth's J2 term and atmospheric drag.
+
+One job per module: :mod:`.j2` (acceleration and potential), :mod:`.atmosphere` (Vallado's exponential
+table), :mod:`.drag` (relative wind and the drag of cylinders, points and tether pieces), :mod:`.ops`
+(numpy or symbolic arithmetic), :mod:`.connectors` (the Exudyn items), :mod:`.pieces` (where the forces
+act on a scene), :mod:`.install` (putting it on a scene, and its observables). docs/model.md §9.
+"""
+
+from .atmosphere import VALLADO_TABLE_8_4, exponential_density
+from .drag import crossflow_drag, cylinder_drag, mean_cylinder_area_m2, point_drag, relative_wind
+from .install import environment_observables, install_environment
+from .j2 import j2_acceleration, j2_potential_energy
+
+__all__ = ["VALLADO_TABLE_8_4", "exponential_density", "crossflow_drag", "cylinder_drag", "mean_cylinder_area_m2",
+           "point_drag", "relative_wind", "environment_observables", "install_environment", "j2_acceleration",
+           "j2_potential_energy"]

@@ -1,0 +1,118 @@
+"""Install J2 and drag on a built scene, and the observables that report them.
+
+``install_environment(scene)`` does nothing at all when both ``environment.j2`` and ``environment.drag``
+are off (no item, no observable: results stay bit-identical). Otherwise it adds, after the builder:
+
+* J2: one symbolic Cartesian connector per J2 point of every node (:mod:`.pieces`, :mod:`.connectors`);
+* drag: one symbolic connector per drag piece (a rigid connector when the piece needs the attitude);
+* observables: ``E_grav_J2`` (J2 potential energy, J, an energy-audit term), ``P_drag`` (W),
+  ``drag_force_max`` (largest drag force on one piece, N) and ``density_com`` (ρ at the centre of mass,
+  kg/m³); the simulation integrates ``W_drag`` = ∫ P_drag dt (J) like the motor work.
+
+The force laws below are the only ones: the connectors evaluate them symbolically, the observables
+with numpy (:mod:`.ops`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .atmosphere import exponential_density
+from .connectors import add_attitude_force, add_position_force
+from .drag import crossflow_drag, cylinder_drag, point_drag, relative_wind
+from .j2 import j2_acceleration, j2_potential_energy
+from .ops import NUMPY, SYMBOLIC
+from .pieces import DragPiece, drag_pieces, j2_points
+
+
+def _add(a, b):
+    return tuple(x + y for x, y in zip(a, b))
+
+
+def piece_drag_force(piece: DragPiece, r, v, rotate, p, ops=NUMPY):
+    """Drag force (Fx, Fy, Fz), N, on one piece at ECI position r and velocity v (component tuples).
+
+    ``rotate(u)`` maps a node-frame vector to ECI components (unused for pieces without attitude).
+    """
+    env = p.environment
+    wind = relative_wind(r, v, env.earth_rotation_rad_s)
+    altitude = ops.sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]) - p.orbit.earth_radius_m
+    density = exponential_density(altitude, ops)
+    cd = env.drag_coefficient
+    force = (0.0, 0.0, 0.0)
+    if piece.fixed_area_m2 > 0.0:
+        force = _add(force, point_drag(wind, density, cd, piece.fixed_area_m2, ops))
+    for radius, length, axis in piece.cylinders:
+        force = _add(force, cylinder_drag(wind, rotate(axis), density, cd, radius, length, ops))
+    for diameter, length, direction in piece.tether_halves:
+        force = _add(force, crossflow_drag(wind, rotate(direction), density, cd, diameter, length, ops))
+    return force
+
+
+def install_environment(scene) -> None:
+    """Add J2 and drag to ``scene`` as its parameters ask (nothing when both are off)."""
+    p = scene.params
+    env = p.environment
+    if not (env.j2 or env.drag):
+        return
+    keep: list = []
+    record = dict(j2_sets=[], drag_pieces=[], symbolic_functions=keep)
+    if env.j2:
+        mu, j2, radius = p.orbit.mu, env.j2_coefficient, env.j2_reference_radius_m
+        for node in scene.nodes:
+            positions, masses = j2_points(node)
+            record["j2_sets"].append((node.name, positions, masses))
+            for position, mass in zip(positions, masses):
+                def j2_force(r, v, m=float(mass)):
+                    a = j2_acceleration(r[0], r[1], r[2], mu, j2, radius, SYMBOLIC)
+                    return (m * a[0], m * a[1], m * a[2])
+                add_position_force(scene, node.body, position, j2_force, keep)
+    if env.drag:
+        from ..simulation import current_states
+        pieces, left_out = drag_pieces(scene, current_states(scene, 0.0))
+        record["drag_pieces"] = pieces
+        scene.results_attrs["drag_tether_halves_left_out"] = left_out
+        for piece in pieces:
+            node = scene.node(piece.node_name)
+            if piece.needs_attitude:
+                law = (lambda r, v, rotate, piece=piece: piece_drag_force(piece, r, v, rotate, p, SYMBOLIC))
+                add_attitude_force(scene, node.body, piece.local_position, law, keep)
+            else:
+                law = (lambda r, v, piece=piece: piece_drag_force(piece, r, v, None, p, SYMBOLIC))
+                add_position_force(scene, node.body, piece.local_position, law, keep)
+    scene.environment = record
+    scene.extra_observables.append(environment_observables)
+
+
+def environment_observables(states) -> dict[str, np.ndarray]:
+    """E_grav_J2 (J2 on), P_drag, drag_force_max, density_com (drag on), at the samples of ``states``."""
+    scene = states.scene
+    p, record, env = scene.params, scene.environment, scene.params.environment
+    out: dict[str, np.ndarray] = {}
+    if env.j2:
+        energy = np.zeros(len(states.t))
+        for name, positions, masses in record["j2_sets"]:
+            for position, mass in zip(positions, masses):
+                r = states.point(name, position)
+                energy += j2_potential_energy(r[:, 0], r[:, 1], r[:, 2], mass, p.orbit.mu, env.j2_coefficient,
+                                              env.j2_reference_radius_m)
+        out["E_grav_J2"] = energy
+    if env.drag:
+        power = np.zeros(len(states.t))
+        largest = np.zeros(len(states.t))
+        for piece in record["drag_pieces"]:
+            r = states.point(piece.node_name, piece.local_position)
+            v = states.point_velocity(piece.node_name, piece.local_position)
+            R = states.rotation[piece.node_name]
+            force = np.stack(piece_drag_force(piece, tuple(r.T), tuple(v.T), lambda u: tuple((R @ u).T), p), axis=1)
+            power += np.einsum("ni,ni->n", force, v)
+            largest = np.maximum(largest, np.linalg.norm(force, axis=1))
+        masses = np.array([n.mass_kg for n in scene.nodes])
+        r_com = sum(m * states.position[n.name] for m, n in zip(masses, scene.nodes)) / masses.sum()
+        out["P_drag"] = power
+        out["drag_force_max"] = largest
+        out["density_com"] = exponential_density(np.linalg.norm(r_com, axis=1) - p.orbit.earth_radius_m)
+    return out
+
+
+__all__ = ["install_environment", "environment_observables", "piece_drag_force"]

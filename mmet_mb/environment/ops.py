@@ -1,0 +1,27 @@
+"""The arithmetic the environment's formulas are written in: numpy arrays or Exudyn symbolic expressions.
+
+Each force law (J2, atmosphere, drag) is written once, over an ``ops`` namespace, and evaluated two ways:
+with :data:`NUMPY` on sampled states (observables, energy audit, tests) and with :data:`SYMBOLIC` inside
+Exudyn's symbolic user functions, which Exudyn evaluates in C++ at every solver stage (no Python call).
+So the force the solver applies and the force the observables report are the same expression.
+"""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+import exudyn as exu
+
+_esym = exu.symbolic
+
+NUMPY = SimpleNamespace(
+    name="numpy", sqrt=np.sqrt, exp=np.exp, abs=np.abs, sin=np.sin, cos=np.cos,
+    where=np.where, const=float)
+
+SYMBOLIC = SimpleNamespace(
+    # IfThenElse needs symbolic operands: constants are wrapped with const (esym.Real).
+    name="symbolic", sqrt=_esym.sqrt, exp=_esym.exp, abs=_esym.abs, sin=_esym.sin, cos=_esym.cos,
+    where=_esym.IfThenElse, const=_esym.Real)
+
+__all__ = ["NUMPY", "SYMBOLIC"]

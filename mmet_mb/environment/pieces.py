@@ -1,0 +1,99 @@
+"""Where the environment acts on a scene: J2 points per node and drag pieces per body and tether segment.
+
+* **J2 points.** A point node is its own J2 point. A rigid node uses its gravity points when it has at
+  most seven, else the seven-point principal set of its own mass and inertia (mmet_mb.gravity): both
+  reproduce mass, centre of mass and inertia, so the J2 force and the J2 part of the gravity-gradient
+  torque are exact to quadrupole order, as the central gravity-gradient torque is; a rigid model's
+  node (33 part points in rigid_mmet) then costs 7 J2 connectors instead of 33.
+* **Drag pieces**, each at a point fixed in a node's frame:
+  - a cylinder body: its silhouette area against the wind (on a rigid node, from the node's attitude);
+  - a point body that stands for a payload or the motor facility (the dumbbell models, point_mass):
+    the orientation-averaged area of that cylinder;
+  - a tether segment between consecutive polyline points: half of its cross-flow drag at each end,
+    with the segment's direction taken fixed in that end's node frame (its direction at t = 0) and its
+    length fixed at its length at t = 0. On a rigid model this is exact (both ends on one body); on the
+    flexible models the end nodes' frames follow the tether line through the bending and alignment
+    springs, so the direction is the node's, not the chord's. Ends on point nodes (discrete_axial) have
+    no attitude: their segment halves are left out (reported in ``scene.results_attrs``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..gravity import gravity_points
+
+
+@dataclass
+class DragPiece:
+    """Drag at one point of a node: cylinders (radius, length, axis in the node frame), areas, tether halves."""
+
+    node_name: str
+    local_position: np.ndarray
+    fixed_area_m2: float = 0.0
+    cylinders: list = field(default_factory=list)      # (radius_m, length_m, axis in node frame)
+    tether_halves: list = field(default_factory=list)  # (diameter_m, length_m, direction in node frame)
+
+    @property
+    def needs_attitude(self) -> bool:
+        return bool(self.cylinders or self.tether_halves)
+
+
+def j2_points(node):
+    """(positions (k, 3) in the node frame, masses (k,)) at which a node feels J2."""
+    positions, masses = np.asarray(node.gravity_points_local, float), np.asarray(node.gravity_masses_kg, float)
+    if node.kind == "rigid" and len(masses) > 7:
+        return gravity_points(node.mass_kg, node.inertia_local)
+    return positions, masses
+
+
+def drag_pieces(scene, states0) -> tuple[list[DragPiece], int]:
+    """The scene's drag pieces and the number of tether halves left out (ends without an attitude).
+
+    ``states0``: the scene's initial :class:`~mmet_mb.observables.States` (one sample).
+    """
+    p = scene.params
+    by_point: dict[tuple, DragPiece] = {}
+
+    def piece(node_name, local):
+        key = (node_name, tuple(np.round(np.asarray(local, float), 9)))
+        if key not in by_point:
+            by_point[key] = DragPiece(node_name, np.asarray(local, float).copy())
+        return by_point[key]
+
+    stand_ins = {name: (p.payload.radius_m, p.payload.length_m) for name in ("payload1", "payload2")}
+    stand_ins.update({name: (p.motor.radius_m, p.motor.length_m) for name in ("motor", "rotor")})
+    from .drag import mean_cylinder_area_m2
+    for body in scene.bodies:
+        node = scene.node(body.node_name)
+        if body.shape == "cylinder" and node.kind == "rigid":
+            axis = np.asarray(body.local_rotation, float) @ np.asarray(body.axis_local, float)
+            piece(node.name, body.local_position).cylinders.append((body.radius_m, body.length_m, axis))
+        elif body.shape == "cylinder":
+            piece(node.name, body.local_position).fixed_area_m2 += mean_cylinder_area_m2(body.radius_m, body.length_m)
+        elif body.mass_kg > 0.0 and body.name in stand_ins:
+            piece(node.name, body.local_position).fixed_area_m2 += mean_cylinder_area_m2(*stand_ins[body.name])
+    diameter = 2.0 * p.tether.outer_radius_m
+    left_out = 0
+    points = scene.tether_points
+    for a, b in zip(points[:-1], points[1:]):
+        if a.subspan != b.subspan:
+            continue
+        ra, rb = (states0.point(tp.node_name, tp.local_position)[0] for tp in (a, b))
+        length = float(np.linalg.norm(rb - ra))
+        if length == 0.0:
+            continue
+        direction = (rb - ra) / length
+        for end in (a, b):
+            node = scene.node(end.node_name)
+            if node.kind != "rigid":
+                left_out += 1
+                continue
+            local_direction = states0.rotation[node.name][0].T @ direction
+            piece(node.name, end.local_position).tether_halves.append((diameter, 0.5 * length, local_direction))
+    return list(by_point.values()), left_out
+
+
+__all__ = ["DragPiece", "j2_points", "drag_pieces"]

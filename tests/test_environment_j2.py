@@ -1,0 +1,93 @@
+"""J2 on a point mass against first-order secular theory and an independent scipy propagation."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from mmet_mb import Parameters, build, orbit, simulate
+from mmet_mb.energy import energy_audit
+
+
+def j2_params(inclination_deg: float) -> Parameters:
+    p = Parameters()
+    p.orbit.inclination_rad = math.radians(inclination_deg)
+    p.orbit.raan_rad, p.orbit.arg_perigee_rad = 0.4, 0.3
+    p.environment.j2 = True
+    return p
+
+
+def test_off_adds_no_items():
+    """Off means off: with j2 and drag false the point-mass scene has exactly the items it always had."""
+    p = Parameters()
+    plain = build("point_mass", p)
+    assert plain.environment is None
+    p.environment.drag_coefficient = 3.0     # changing a parameter of a switched-off effect adds nothing
+    again = build("point_mass", p)
+    assert again.mbs.systemData.NumberOfObjects() == plain.mbs.systemData.NumberOfObjects()
+    assert again.mbs.systemData.NumberOfMarkers() == plain.mbs.systemData.NumberOfMarkers()
+
+
+@pytest.mark.parametrize("inclination_deg", [28.5, 97.0])
+def test_secular_node_and_perigee_rates(inclination_deg):
+    """Fitted secular rates of Ω and ω over 20 orbits vs first-order theory (Vallado 2013, eqs. 9-41, 9-42):
+    Ω̇ = −(3/2) n J2 (R/p)² cos i,  ω̇ = (3/4) n J2 (R/p)² (5 cos² i − 1); within 2 %.
+
+    The osculating elements are sampled once per orbit (t = kT, the same mean anomaly up to O(J2)), so
+    the short-period J2 terms nearly repeat and the straight-line fit sees the secular drift. Theory's
+    rates are first order in J2 with mean elements; osculating vs mean a, e differ by O(J2) ≈ 1e-3."""
+    p = j2_params(inclination_deg)
+    results = simulate(build("point_mass", p), 20.0)
+    o, env = p.orbit, p.environment
+    every = p.solver.samples_per_orbit
+    r, v, t = results["r_com"].values[::every], results["v_com"].values[::every], results.t[::every]
+    elements = [orbit.elements_from_state(ri, vi, o.mu) for ri, vi in zip(r, v)]
+    raan = np.unwrap([el.raan for el in elements])
+    argp = np.unwrap([el.arg_perigee for el in elements])
+    raan_rate, argp_rate = np.polyfit(t, raan, 1)[0], np.polyfit(t, argp, 1)[0]
+    n, p_semi = o.mean_motion, o.semi_major_axis_m * (1 - o.eccentricity**2)
+    factor = n * env.j2_coefficient * (env.j2_reference_radius_m / p_semi) ** 2
+    cos_i = math.cos(o.inclination_rad)
+    raan_theory, argp_theory = -1.5 * factor * cos_i, 0.75 * factor * (5 * cos_i**2 - 1)
+    print(f"i = {inclination_deg}°: dΩ/dt {raan_rate:.6e} vs {raan_theory:.6e} rad/s; "
+          f"dω/dt {argp_rate:.6e} vs {argp_theory:.6e} rad/s")
+    assert raan_rate == pytest.approx(raan_theory, rel=0.02)
+    assert argp_rate == pytest.approx(argp_theory, rel=0.02)
+    # The books balance with the J2 potential: E_kin + E_grav + E_grav_J2 constant to RK44's error.
+    audit = energy_audit(results)
+    assert np.abs(audit - audit[0]).max() <= 1e-9 * results["E_kin"].values[0]
+
+
+def test_against_an_independent_scipy_propagation():
+    """4.01 orbits of a point mass with J2 vs scipy's DOP853 at rtol 1e-12, the acceleration written here in
+    its own form (radial and latitudinal parts of −∇U, U = −μ/r [1 − J2 (R/r)² (3 sin²φ − 1)/2]). The
+    Exudyn RK44 run at the default step is as close as its Kepler run is to the analytic orbit (8 cm,
+    tests/test_rigid_models.py): bound 1 m, as there."""
+    p = j2_params(50.0)
+    results = simulate(build("point_mass", p), 4.01)
+    o, env = p.orbit, p.environment
+    mu, J2, R = o.mu, env.j2_coefficient, env.j2_reference_radius_m
+
+    def rhs(_, y):
+        r = y[:3]
+        rn = np.linalg.norm(r)
+        s = r[2] / rn                                   # sin of the geocentric latitude
+        # −∇ of −μ/r [1 − J2 (R/r)² (3 s² − 1)/2], with ∇s = (ẑ − s r̂)/r
+        radial = -mu / rn**2 * (1 - 1.5 * J2 * (R / rn) ** 2 * (3 * s * s - 1))
+        lateral = -mu / rn**2 * 3 * J2 * (R / rn) ** 2 * s
+        r_hat = r / rn
+        a = radial * r_hat + lateral * (np.array([0.0, 0.0, 1.0]) - s * r_hat)
+        return np.concatenate([y[3:], a])
+
+    r0, v0 = orbit.state_from_elements(o.semi_major_axis_m, o.eccentricity, o.inclination_rad, o.raan_rad,
+                                       o.arg_perigee_rad, o.true_anomaly_rad, mu)
+    reference = solve_ivp(rhs, (0.0, results.t[-1]), np.concatenate([r0, v0]), method="DOP853",
+                          t_eval=results.t, rtol=1e-12, atol=1e-6)
+    error = np.linalg.norm(results["r_com"].values - reference.y[:3].T, axis=1).max()
+    shift = np.linalg.norm(reference.y[:3, -1] - orbit.kepler_state_at(
+        [results.t[-1]], o.semi_major_axis_m, o.eccentricity, o.inclination_rad, o.raan_rad, o.arg_perigee_rad,
+        o.true_anomaly_rad, mu)[0][0])
+    print(f"J2 position error over Tn = 4.01: {error:.3e} m (J2 moves the mass {shift:.3e} m off Kepler)")
+    assert shift > 1e4            # J2 matters here: the comparison is not a Kepler one in disguise
+    assert error < 1.0
