@@ -17,8 +17,8 @@ from mmet_mb.sweep import parse_sweep, run_sweep
 def test_the_term_table():
     """Stored and dissipated energy count +1, work done on the system since t = 0 counts −1."""
     signs = {term.name: term.sign for term in AUDIT_TERMS}
-    assert signs == {"E_kin": 1.0, "E_grav": 1.0, "E_elastic": 1.0, "E_dissipated": 1.0,
-                     "W_motor": -1.0, "W_reel": -1.0}
+    assert signs == {"E_kin": 1.0, "E_grav": 1.0, "E_grav_J2": 1.0, "E_elastic": 1.0, "E_dissipated": 1.0,
+                     "W_motor": -1.0, "W_reel": -1.0, "W_drag": -1.0}   # J2 potential and drag work: docs/model.md §9
 
 
 def test_audit_of_plain_arrays_and_missing_terms():
