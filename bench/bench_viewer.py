@@ -163,22 +163,16 @@ def main(seconds: float = 5.0, browser: bool = True, model: str = "rigid_mmet", 
             session = BrowserSession(tmp / "profile")
             try:
                 session.open_viewer(viewer.port)
-                result = {}
-                thread = threading.Thread(target=lambda: result.update(fps=sustained_fps(viewer, seconds, 30.0)))
-                thread.start()
-                time.sleep(0.5)
-                drawn = browser_frames(session.page, seconds - 1.0)
-                thread.join()
-                print(f"| sustained with headless chromium, target 30 fps | {result['fps']:.1f} fps "
-                      f"(browser drew {drawn:.1f} frames/s) |")
-                result.clear()
-                thread = threading.Thread(target=lambda: result.update(fps=sustained_fps(viewer, seconds, 1000.0)))
-                thread.start()
-                time.sleep(0.5)
-                drawn = browser_frames(session.page, seconds - 1.0)
-                thread.join()
-                print(f"| sustained with headless chromium, unthrottled | {result['fps']:.0f} fps "
-                      f"(browser drew {drawn:.1f} frames/s) |")
+                for target_fps, label, digits in ((30.0, "target 30 fps", 1), (1000.0, "unthrottled", 0)):
+                    result = {}
+                    thread = threading.Thread(
+                        target=lambda: result.update(fps=sustained_fps(viewer, seconds, target_fps)))
+                    thread.start()
+                    time.sleep(0.5)
+                    drawn = browser_frames(session.page, seconds - 1.0)
+                    thread.join()   # before the next target: the thread reads target_fps
+                    print(f"| sustained with headless chromium, {label} | {result['fps']:.{digits}f} fps "
+                          f"(browser drew {drawn:.1f} frames/s) |")
             finally:
                 session.close()
 

@@ -22,7 +22,8 @@ def test_thesis_time_spans():
 
 
 def test_period_of_the_thesis_orbit():
-    """T = 2π sqrt(a^3/μ) with r_per = 6.89e6 m, e = 0.2, μ = 6.6742e-11 · 5.975e24 (docs/model.md §1.1: 7952.53 s)."""
+    """T = 2π sqrt(a^3/μ) with r_per = 6.89e6 m, e = 0.2, μ = 6.6742e-11 · 5.975e24
+    (docs/model.md §1.1: 7952.53 s)."""
     o = Parameters().orbit
     assert o.semi_major_axis_m == pytest.approx(8.6125e6, rel=1e-12)
     assert o.apogee_radius_m == pytest.approx(1.0335e7, rel=1e-12)
