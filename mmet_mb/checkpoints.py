@@ -1,51 +1,44 @@
-"""Restartable state of a run: the Exudyn system state, the samples so far and the hooks' own state.
+"""Restartable state of a run: the Exudyn system state, the samples so far and the scene parts' own state.
 
-Written atomically (temporary file + rename) at chunk ends. Restoring sets the saved state as the
-system's initial configuration, so the next chunk integrates from exactly the same numbers: RK44 runs
-resume bit-identically. Python-side state (controllers, length commands) is saved through the hooks'
-``get_state()``/``set_state()`` methods; the Exudyn restart file does not hold it.
+Written atomically (files.atomic_write) at chunk ends. Restoring sets the saved state as the system's
+initial configuration, so the next chunk integrates from exactly the same numbers: RK44 runs resume
+bit-identically. Python-side state (length command, step integrals, controller) is saved by name from
+``scene.stateful`` (each part's ``get_state()``/``set_state()``); the Exudyn restart file does not hold it.
+
+Format 2 keeps the parts by name; format 1 (the first release) kept the pre-step hooks' states by list
+position and is still read (:func:`_parts_from_format_1`).
 """
 
 from __future__ import annotations
 
-import os
 import pickle
-import tempfile
 from pathlib import Path
 
 import exudyn as exu
 
 from .errors import MmetError
+from .files import atomic_write
 
-FORMAT = 1
+FORMAT = 2
+READABLE_FORMATS = (1, 2)
 
 
 class CheckpointError(MmetError, ValueError):
     """A checkpoint is missing, unreadable or belongs to another run."""
 
 
-def _hook_states(scene) -> list:
-    return [hook.get_state() if hasattr(hook, "get_state") else None for hook in scene.prestep_hooks]
-
-
 def write(path, scene, grid, run) -> Path:
-    path = Path(path)
     payload = {
         "format": FORMAT, "model": scene.model, "parameters_toml": scene.params.to_toml(), "grid": grid,
-        "run": run, "system_state": scene.mbs.systemData.GetSystemState(), "hooks": _hook_states(scene),
+        "run": run, "system_state": scene.mbs.systemData.GetSystemState(),
+        "parts": {name: part.get_state() for name, part in scene.stateful.items()},
+        "results_attrs": dict(scene.results_attrs),
     }
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
+
+    def dump(tmp: str) -> None:
+        with open(tmp, "wb") as f:
             pickle.dump(payload, f, protocol=pickle.HIGHEST_PROTOCOL)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
+    return atomic_write(path, dump)
 
 
 def read(path) -> dict:
@@ -57,9 +50,27 @@ def read(path) -> dict:
             payload = pickle.load(f)
     except Exception as err:
         raise CheckpointError(f"checkpoint {path} is not readable ({type(err).__name__})") from None
-    if not isinstance(payload, dict) or payload.get("format") != FORMAT:
+    if not isinstance(payload, dict) or payload.get("format") not in READABLE_FORMATS:
         raise CheckpointError(f"checkpoint {path} is not an mmet_mb checkpoint of format {FORMAT}")
+    if payload["format"] == 1:
+        payload["parts"], payload["results_attrs"] = _parts_from_format_1(payload.pop("hooks"))
     return payload
+
+
+def _parts_from_format_1(hooks: list) -> tuple[dict, dict]:
+    """Format 1 held the hooks' states by position: the flexible builders' one tether hook first (length
+    command, step integrals, stress flag and the results' attrs in one dict), then the controller's."""
+    parts, attrs = {}, {}
+    rest = list(hooks)
+    if rest and isinstance(rest[0], dict) and "command" in rest[0]:
+        tether = rest.pop(0)
+        parts["length_command"] = tether["command"]
+        parts["tether_step_integrals"] = {key: tether[key] for key in ("E_diss", "W_reel", "W_motor")}
+        parts["stress_monitor"] = {"warned": tether["warned"]}
+        attrs = tether["attrs"]
+    if rest and rest[0] is not None:
+        parts["controller"] = rest[0]
+    return parts, attrs
 
 
 def restore(path, scene, grid):
@@ -71,9 +82,13 @@ def restore(path, scene, grid):
     if (saved.sample_interval_s, saved.steps_per_sample, saved.chunk_samples) != (
             grid.sample_interval_s, grid.steps_per_sample, grid.chunk_samples):
         raise CheckpointError(f"checkpoint {path} was written with another time grid")
+    parts = payload["parts"]
+    if set(parts) != set(scene.stateful):
+        raise CheckpointError(f"checkpoint {path} carries the parts {sorted(parts)}, the scene has "
+                              f"{sorted(scene.stateful)}")
     scene.mbs.systemData.SetSystemState(payload["system_state"], configuration=exu.ConfigurationType.Initial)
     scene.mbs.systemData.SetSystemState(payload["system_state"], configuration=exu.ConfigurationType.Current)
-    for hook, state in zip(scene.prestep_hooks, payload["hooks"]):
-        if state is not None:
-            hook.set_state(state)
+    for name, state in parts.items():
+        scene.stateful[name].set_state(state)
+    scene.results_attrs.update(payload["results_attrs"])
     return payload["run"]

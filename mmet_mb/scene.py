@@ -3,16 +3,85 @@
 Builders fill a :class:`Scene`; users may add their own Exudyn items to ``scene.mbs`` before
 ``simulate``. Node records say how to read each node's state from the system coordinate vectors;
 body records are the physical bodies a user sees (a rigid model has one node carrying three bodies).
+
+The parts a scene carries besides the Exudyn system are typed by three protocols:
+
+* :class:`PreStepHook` — called at the start of every step (controllers, step recorders), held by
+  name in ``scene.hooks`` and run in the order they were added; none may depend on another having
+  run first: the clock they share (the length command's) is advanced by :meth:`Scene.pre_step`
+  before any of them;
+* :class:`Stateful` — Python-side state a checkpoint must carry (``get_state``/``set_state``), held by
+  name in ``scene.stateful`` and saved and restored by that name;
+* :class:`ObservableProvider` — more observables from the sampled states (``scene.extra_observables``).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Callable
+from typing import Callable, Protocol, runtime_checkable
 
 import numpy as np
 
 from .parameters import Parameters
+
+
+@runtime_checkable
+class PreStepHook(Protocol):
+    """Called at the start of every integration step: the state is at ``t_s``, the coming step ends at
+    ``t_end_s`` (both s). Hooks may read the system (``mbs.systemData``) and set the length command."""
+
+    def __call__(self, mbs, t_s: float, t_end_s: float) -> None: ...
+
+
+@runtime_checkable
+class Stateful(Protocol):
+    """A part with Python-side state that a checkpoint carries: ``get_state()`` returns picklable data that
+    ``set_state`` puts back exactly (a resumed run then equals the uninterrupted one bit for bit)."""
+
+    def get_state(self) -> object: ...
+
+    def set_state(self, state) -> None: ...
+
+
+class ObservableProvider(Protocol):
+    """More observables from the sampled states (an observables.States): a dict of (n,) arrays."""
+
+    def __call__(self, states) -> dict[str, np.ndarray]: ...
+
+
+class ElasticEnergyTerm(Protocol):
+    """An elastic energy at the sampled states (an observables.States), (n,) J; summed into ``E_elastic``."""
+
+    def __call__(self, states) -> np.ndarray: ...
+
+
+class CommandedLength(Stateful, Protocol):
+    """The commanded unstretched sub-span length of the elastic-tether models (builders/tether/command.py)."""
+
+    L0_m: float
+    state_time: float            # s: the time of the state the pre-step hooks see
+
+    def advance(self, t_state_s: float, step_s: float) -> None: ...
+
+    def set(self, L_m: float, rate_m_s: float = 0.0, t_s: float | None = None) -> None: ...
+
+    def sampled(self, t: np.ndarray, side: str = "right") -> tuple[np.ndarray, np.ndarray]: ...
+
+
+class ControlReference(ObservableProvider, Protocol):
+    """The spin-up tracking reference ψ_ref(t) (control/loop.py); as an observable it gives e and ec."""
+
+    I_nom: float                 # kg m²: the spin inertia in τ/I_nom
+
+    def psi_ref(self, t): ...
+
+    def psi_ref_dot(self, t): ...
+
+
+class Controller(PreStepHook, Stateful, Protocol):
+    """A running spin-up controller (control/loop.py): a pre-step hook with checkpointed state and a log."""
+
+    log: dict[str, list]
 
 
 @dataclass(frozen=True)
@@ -106,21 +175,23 @@ class Scene:
     # Where the system started: the CoM on its orbit and the tether frame (builders/common.initial_frame).
     initial_frame: InitialFrame | None = None
     default_max_step_s: float = 5.0
-    # Extra observables a builder provides: fn(states) -> dict of (n,) arrays (see observables.py).
-    extra_observables: list[Callable] = field(default_factory=list)
-    # Per-step hooks called from the pre-step function: fn(mbs, t) (controllers, length commands).
-    prestep_hooks: list[Callable] = field(default_factory=list)
-    # Elastic energies a builder adds: fn(states) -> (n,) J; summed into E_elastic.
-    elastic_energy_terms: list[Callable] = field(default_factory=list)
+    # More observables (builders, the tracking reference, the controller, release summaries).
+    extra_observables: list[ObservableProvider] = field(default_factory=list)
+    # Pre-step hooks by name, run in insertion order after the clock has advanced (add_hook, pre_step).
+    hooks: dict[str, PreStepHook] = field(default_factory=dict)
+    # Parts whose Python-side state checkpoints carry, by name (add_stateful).
+    stateful: dict[str, Stateful] = field(default_factory=dict)
+    # Elastic energies a builder adds; summed into E_elastic.
+    elastic_energy_terms: list[ElasticEnergyTerm] = field(default_factory=list)
     bearing: dict | None = None
     # Stop the run when any body goes below the Earth's surface (off for free flight after a release,
     # where a payload's impact is an outcome that release.py reports, not a failure).
     stop_below_surface: bool = True
     # Spin-up control (control/loop.py): the tracking reference and, when running, the controller.
-    control_reference: object | None = None
-    controller: object | None = None
-    # Commanded unstretched tether length (flexible models): see builders/tether.py, LengthCommand.
-    length_command: object | None = None
+    control_reference: ControlReference | None = None
+    controller: Controller | None = None
+    # Commanded unstretched tether length (flexible models): see builders/tether/command.py.
+    length_command: CommandedLength | None = None
     # Extra attributes a builder's observables put into the results (e.g. stress_warning).
     results_attrs: dict = field(default_factory=dict)
     # J2 and drag items installed on the scene (mmet_mb.environment.install); None when both are off.
@@ -141,11 +212,38 @@ class Scene:
                 return b
         raise KeyError(name)
 
+    def add_hook(self, name: str, hook: PreStepHook) -> None:
+        """Run ``hook(mbs, t_s, t_end_s)`` at the start of every step, under a name no other hook has."""
+        if name in self.hooks:
+            raise ValueError(f"scene {self.model} already has a pre-step hook named {name!r}")
+        self.hooks[name] = hook
+
+    def add_stateful(self, name: str, part: Stateful) -> None:
+        """Carry ``part``'s ``get_state()`` in checkpoints under ``name`` (restored by that name)."""
+        if name in self.stateful:
+            raise ValueError(f"scene {self.model} already has a stateful part named {name!r}")
+        self.stateful[name] = part
+
+    def pre_step(self, mbs, t_end_s: float) -> None:
+        """What the simulation does at every step's start: advance the clock, then run the hooks.
+
+        Exudyn calls its pre-step function with the *end* time of the coming step while the state is
+        still at its start; the state time is therefore t_end_s − h (h: the solver's current step).
+        """
+        if not self.hooks and self.length_command is None:
+            return
+        h = mbs.sys["dynamicSolver"].it.currentStepSize
+        t_s = t_end_s - h
+        if self.length_command is not None:
+            self.length_command.advance(t_s, h)
+        for hook in self.hooks.values():
+            hook(mbs, t_s, t_end_s)
+
     def set_length_command(self, L_m: float, rate_m_s: float = 0.0, t_s: float | None = None) -> None:
         """Set the commanded unstretched sub-span length L(t) = L_m + rate_m_s·(t − t_s), m (from a pre-step hook).
 
         ``t_s`` defaults to the time of the state the current pre-step hook sees. Only models with an
-        elastic tether have a length command (see mmet_mb/builders/tether.py).
+        elastic tether have a length command (see mmet_mb/builders/tether/command.py).
         """
         if self.length_command is None:
             from .errors import ParameterError

@@ -23,7 +23,8 @@ from scipy.integrate import cumulative_simpson
 from . import checkpoints
 from .errors import ParameterError, SimulationDiverged
 from .observables import ANGLES, States, pose_arrays, scalar_observables
-from .orbit import time_of_orbits
+from .orbit import spin_angle, time_of_orbits
+from .progress import progress_bar
 from .results import Results
 from .scene import Scene
 
@@ -84,10 +85,10 @@ def solver_settings(step_count: int, start: float, end: float) -> exu.Simulation
 
 
 class _Recorder:
-    """Pre-step function: records q, q̇ every ``steps_per_sample`` steps and runs the scene hooks."""
+    """Pre-step function: records q, q̇ every ``steps_per_sample`` steps and runs the scene's pre-step."""
 
     def __init__(self, scene: Scene, n_coordinates: int):
-        self.scene, self.hooks = scene, list(scene.prestep_hooks)
+        self.scene = scene
         self.n = n_coordinates
         self.q = self.q_t = None
         self.step = 0
@@ -105,8 +106,7 @@ class _Recorder:
         self.q_t[row] = data.GetODE2Coordinates_t()
 
     def __call__(self, mbs, t) -> bool:
-        for hook in self.hooks:
-            hook(mbs, t)
+        self.scene.pre_step(mbs, t)
         if self.step and self.step % self.every == 0:
             self.store(self.step // self.every)
         self.step += 1
@@ -159,7 +159,8 @@ def simulate(scene: Scene, orbits: float = 4.01, *, max_step_s: float | None = N
         run = checkpoints.restore(resume, scene, grid)
     next_checkpoint = _next_checkpoint_sample(run.k0, checkpoint, grid)
     mbs.SetPreStepUserFunction(recorder)
-    bar = _progress_bar(grid.end_time_s, progress, initial=times[run.k0])
+    bar = progress_bar(grid.end_time_s, progress=progress, unit="s", desc="simulating", initial=times[run.k0],
+                       unit_scale=True, leave=False)
     status, reason = "complete", ""
     try:
         while run.k0 < len(times) - 1:
@@ -230,7 +231,7 @@ def _chunk_for_streaming(t, obs, t_pose, poses) -> dict:
     """New samples for ``on_chunk``; angles are wrapped to (−π, π] (the saved results are unwrapped)."""
     chunk = {"t": t, **obs, "t_pose": t_pose, **poses}
     if "psi_inertial" in obs:
-        chunk["psi"] = np.angle(np.exp(1j * (obs["psi_inertial"] - obs["theta"])))
+        chunk["psi"] = np.angle(np.exp(1j * spin_angle(obs["psi_inertial"], obs["theta"])))
     return chunk
 
 
@@ -251,16 +252,6 @@ def _solve_chunk(mbs, n_steps: int, start: float, end: float) -> str | None:
         first = (str(err).strip().splitlines() or [type(err).__name__])[0]
         return f"the Exudyn solver failed between t = {start:.6g} s and {end:.6g} s: {first[:200]}"
     return None if ok else f"the Exudyn solver failed between t = {start:.6g} s and {end:.6g} s"
-
-
-def _progress_bar(total_s: float, progress: bool | None, initial: float = 0.0):
-    import sys
-    if progress is None:
-        progress = sys.stderr.isatty()
-    if not progress:
-        return None
-    from tqdm import tqdm
-    return tqdm(total=total_s, initial=initial, unit="s", unit_scale=True, desc="simulating", leave=False)
 
 
 def current_states(scene: Scene, t: float) -> States:
@@ -299,7 +290,7 @@ def _assemble_results(scene, grid, run: "_RunState", status, reason) -> Results:
         if name in scalars:
             scalars[name] = np.unwrap(scalars[name])
     if "psi_inertial" in scalars:
-        scalars["psi"] = scalars["psi_inertial"] - scalars["theta"]
+        scalars["psi"] = spin_angle(scalars["psi_inertial"], scalars["theta"])
     if "W_motor" in scalars:   # a builder integrated the motor work at every step itself
         pass
     elif "P_motor" in scalars and len(t) > 2:

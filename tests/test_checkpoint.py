@@ -59,3 +59,44 @@ def test_killed_run_resumes_from_its_last_checkpoint(tmp_path):
                     "--checkpoint-every", "0.5"], check=True)
     assert_identical(Results.load(clean), Results.load(out))
     assert not ckpt.exists()                                # superseded by the complete results file
+
+
+def test_first_release_checkpoint_resumes_bit_identically():
+    """A checkpoint of format 1 (hook states by list position), written by the first release (commit
+    9635fbf) from massless_flexible with the reel L = L0 − 0.5 m/s·max(0, t − 300 s) at Tn = 0.2 of
+    0.25: resuming it equals the uninterrupted run bit for bit (length command history, step integrals)."""
+    from pathlib import Path
+
+    from mmet_mb import Parameters
+
+    def reel(t):
+        return 50e3 - 0.5 * max(0.0, t - 300.0)
+    path = Path(__file__).parent / "data" / "checkpoint_format1_massless_flexible.pkl"
+    reference = simulate(build("massless_flexible", Parameters(), length_command=reel), 0.25)
+    resumed = simulate(build("massless_flexible", Parameters(), length_command=reel), 0.25, resume=str(path))
+    assert np.array_equal(reference.t, resumed.t)
+    for name in ("psi", "axial_P1", "L_cmd", "E_dissipated", "W_reel", "W_motor", "body_position"):
+        assert np.array_equal(reference[name].values, resumed[name].values), name
+
+
+def test_checkpoint_parts_are_matched_by_name(tmp_path):
+    """Stateful parts are saved and restored by name: a scene with a part the checkpoint lacks is refused,
+    and two parts (or hooks) cannot share a name."""
+    path = tmp_path / "run.checkpoint"
+    simulate(build("massless_axial"), 0.25, checkpoint=Checkpoint(str(path), 0.1))
+    scene = build("massless_axial")
+    assert set(scene.stateful) == {"length_command", "tether_step_integrals", "stress_monitor"}
+
+    class Counter:
+        def get_state(self):
+            return 0
+
+        def set_state(self, state):
+            pass
+    scene.add_stateful("counter", Counter())
+    with pytest.raises(CheckpointError, match="carries the parts"):
+        simulate(scene, 0.25, resume=str(path))
+    with pytest.raises(ValueError, match="already has a stateful part named 'counter'"):
+        scene.add_stateful("counter", Counter())
+    with pytest.raises(ValueError, match="already has a pre-step hook named 'tether_step_integrals'"):
+        scene.add_hook("tether_step_integrals", lambda mbs, t_s, t_end_s: None)

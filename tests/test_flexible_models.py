@@ -51,8 +51,7 @@ def run_exudyn(scene, t_end, h, every=1, before=None):
     h = t_end / n
 
     def pre(mbs, t):
-        for hook in scene.prestep_hooks:
-            hook(mbs, t)
+        scene.pre_step(mbs, t)
         if step[0] % every == 0:
             data = mbs.systemData
             rows.append((t - h, np.array(data.GetODE2Coordinates()), np.array(data.GetODE2Coordinates_t())))
@@ -383,12 +382,13 @@ def test_set_length_command_from_a_controller_hook():
     assert isinstance(scene.length_command, LengthCommand)
     calls = []
 
-    def controller(mbs, t):
+    def controller(mbs, t_s, t_end_s):
         now = scene.length_command.state_time
+        assert now == t_s                 # the simulation advanced the command's clock before any hook ran
         if not calls or now - calls[-1] >= 10.0 - 1e-9:
             calls.append(now)
             scene.set_length_command(L0 - 0.5 * len(calls))
-    scene.prestep_hooks.append(controller)
+    scene.add_hook("test_controller", controller)
     r = simulate(scene, 0.05)
     held = [L0 - 0.5 * (1 + np.searchsorted(calls, x + 1e-9, side="right") - 1) for x in r.t]
     assert np.allclose(r["L_cmd"].values, held, atol=1e-9)

@@ -9,7 +9,7 @@ A :class:`SpinUpController` is a pre-step hook. At each control instant t_k = k�
 asks the control law (β-weighted FLC / SkyhookSMC, :class:`~mmet_mb.control.fsmc.HybridFSMC`) for a
 length change ΔL (bounded by ±fraction·L0), and drives the reel towards L0 + ΔL at a rate limited to
 ``rate_limit_m_s``, holding that rate until the next instant (zero-order hold). The commanded length is
-set through ``scene.set_length_command`` (builders/tether.py).
+set through ``scene.set_length_command`` (builders/tether/command.py).
 
 :class:`TrackingReference` is the same reference as an observable (``e``, ``ec`` on the results grid),
 installed for every model with a motor so the uncontrolled baseline has a tracking error too.
@@ -149,10 +149,8 @@ class SpinUpController:
         self.law.set_state(state["law"])
 
     # -- the hook ------------------------------------------------------------------------------------
-    def __call__(self, mbs, t_end_of_step: float) -> None:
-        # Exudyn passes the END time of the coming step; the state is still at its start, which the
-        # length command tracks (its hook runs first: it was registered by the builder).
-        t = self.scene.length_command.state_time
+    def __call__(self, mbs, t: float, t_end_of_step: float) -> None:
+        """Pre-step hook: the state is at t (s); the coming step ends at t_end_of_step."""
         if t + 1e-9 < self.next_time:
             return
         period = self.control.period_s
@@ -247,7 +245,8 @@ def install(scene) -> None:
     if control.controller == "none":
         return
     controller = SpinUpController(scene, reference, control)
-    scene.prestep_hooks.append(controller)
+    scene.add_hook("controller", controller)
+    scene.add_stateful("controller", controller)
     scene.extra_observables.append(controller.observable)
     scene.controller = controller
     scene.results_attrs["controller"] = control.controller

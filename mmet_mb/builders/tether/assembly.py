@@ -55,7 +55,10 @@ def build_tethered_mmet(model: str, description: str, p: Parameters, freedoms: F
 
     integrals = StepIntegrals(scene, layout, command)
     monitor = StressMonitor(scene)
-    scene.prestep_hooks.append(_TetherStepHook(command, integrals, monitor, scene))
+    scene.add_stateful("length_command", command)
+    scene.add_hook("tether_step_integrals", integrals)
+    scene.add_stateful("tether_step_integrals", integrals)
+    scene.add_stateful("stress_monitor", monitor)
     scene.extra_observables.append(TetherObservables(scene, layout, command, integrals, monitor))
     scene.elastic_energy_terms.append(lambda states: elastic_energy(layout, command, states))
     scene.default_max_step_s, _modes = default_step(layout, bodies, connectors.numerical_modes)
@@ -80,25 +83,3 @@ def _add_motor(scene: Scene, layout: TetherLayout, bodies: TetherBodies, frame, 
         p = scene.params
         scene.bodies.append(BodyRecord("stator", "stator", np.zeros(3), np.eye(3), scene.node("stator").mass_kg,
                                        "cylinder", p.motor.radius_m, 0.5 * p.motor.length_m, Z.copy()))
-
-
-class _TetherStepHook:
-    """Pre-step hook: advances the length command's clock, then records the step for the integrals."""
-
-    def __init__(self, command: LengthCommand, integrals: StepIntegrals, monitor: StressMonitor, scene: Scene):
-        self.command, self.integrals, self.monitor, self.scene = command, integrals, monitor, scene
-
-    def __call__(self, mbs, t) -> None:
-        h = mbs.sys["dynamicSolver"].it.currentStepSize
-        self.command.advance(t - h, h)
-        self.integrals.record(mbs, t - h)
-
-    def get_state(self):
-        return dict(command=self.command.get_state(), **self.integrals.get_state(), warned=self.monitor.warned,
-                    attrs=dict(self.scene.results_attrs))
-
-    def set_state(self, state) -> None:
-        self.command.set_state(state["command"])
-        self.integrals.set_state(state)
-        self.monitor.warned = state["warned"]
-        self.scene.results_attrs.update(state["attrs"])

@@ -52,7 +52,7 @@ def elastic_energy(layout: TetherLayout, command: LengthCommand, states) -> np.n
 
 
 class StepIntegrals:
-    """Records the state at every step's start and integrates E_dissipated, W_reel and W_motor over them."""
+    """Records the state at every step's start (a pre-step hook) and integrates E_dissipated, W_reel and W_motor over them."""
 
     def __init__(self, scene: Scene, layout: TetherLayout, command: LengthCommand):
         self.scene, self.layout, self.command = scene, layout, command
@@ -62,9 +62,10 @@ class StepIntegrals:
     def reset(self) -> None:
         self.E_diss = self.W_reel = self.W_motor = 0.0
 
-    def record(self, mbs, t_state_s: float) -> None:
+    def __call__(self, mbs, t_s: float, t_end_s: float) -> None:
+        """Pre-step hook: keep the state at the step's start."""
         data = mbs.systemData
-        self._steps.append((t_state_s, data.GetODE2Coordinates(), data.GetODE2Coordinates_t()))
+        self._steps.append((t_s, data.GetODE2Coordinates(), data.GetODE2Coordinates_t()))
 
     def get_state(self) -> dict:
         return dict(E_diss=self.E_diss, W_reel=self.W_reel, W_motor=self.W_motor)
