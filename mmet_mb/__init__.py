@@ -12,7 +12,7 @@ __version__ = "0.1.0"
 
 from .errors import MmetError, ParameterError, SimulationDiverged  # noqa: E402
 from .parameters import Parameters  # noqa: E402
-from .builders import MODELS, build  # noqa: E402
+from .models import MODELS, build  # noqa: E402
 from .simulation import simulate  # noqa: E402
 from .results import Results  # noqa: E402
 

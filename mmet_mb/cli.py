@@ -37,7 +37,7 @@ def _check_output(path: Path) -> None:
 
 
 def cmd_models(args) -> int:
-    from .builders import MODELS
+    from .models import MODELS
     width = max(len(n) for n in MODELS)
     for info in MODELS.values():
         print(f"{info.name:<{width}}  {info.thesis:<14}  {info.summary}")
@@ -45,7 +45,7 @@ def cmd_models(args) -> int:
 
 
 def cmd_run(args) -> int:
-    from .builders import build
+    from .models import build
     from .simulation import simulate
     out = Path(args.out)
     _check_output(out)
@@ -176,7 +176,7 @@ def _orbits(text: str, flag: str = "--orbits", alternatives: str = "") -> float:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from .builders import MODELS
+    from .models import MODELS
     from .parameters import VIEWER_HOST, VIEWER_PORT
     parser = argparse.ArgumentParser(prog="mmet-mb", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)

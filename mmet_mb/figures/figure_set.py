@@ -10,7 +10,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from ..builders import MODELS, build
+from ..models import MODELS, build
 from ..control.flc import FuzzyController
 from ..parameters import Parameters
 from ..results import Results, ResultsFileError

@@ -101,7 +101,7 @@ class _Phases:
 
 def _factory(model_or_scene_factory, build_options: dict | None) -> SceneFactory:
     if isinstance(model_or_scene_factory, str):
-        from ..builders import build
+        from ..models import build
         name, options = model_or_scene_factory, dict(build_options or {})
         return lambda p: build(name, p, **options)
     if callable(model_or_scene_factory):

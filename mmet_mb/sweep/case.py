@@ -57,7 +57,7 @@ def run_case(task: CaseTask) -> dict[str, Any]:
     Returns ``{"index", "status", "message", "wall_s", "t_end_s"}``; status is ``complete``, ``diverged``,
     ``interrupted``/``stopped`` (as the results' status) or ``failed`` (any other exception).
     """
-    from ..builders import build
+    from ..models import build
     from ..simulation import simulate   # looked up at call time (tests replace it)
     start = time.perf_counter()
     results, message = None, ""

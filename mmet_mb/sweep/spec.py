@@ -84,7 +84,7 @@ def load_sweep(path: str | Path) -> SweepSpec:
 
 def parse_sweep(data: dict[str, Any], *, default_name: str = "sweep") -> SweepSpec:
     """Validate a sweep given as the dict a TOML sweep file parses to (see the module docstring)."""
-    from ..builders import MODELS
+    from ..models import MODELS
     for table in data:
         if table not in TABLES:
             raise ParameterError(f"unknown table [{table}] in the sweep file; "
