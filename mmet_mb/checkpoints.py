@@ -16,8 +16,9 @@ from pathlib import Path
 
 import exudyn as exu
 
-from .errors import MmetError
+from .errors import MmetError, ParameterError
 from .files import atomic_write
+from .parameters import Parameters
 
 FORMAT = 2
 READABLE_FORMATS = (1, 2)
@@ -73,10 +74,21 @@ def _parts_from_format_1(hooks: list) -> tuple[dict, dict]:
     return parts, attrs
 
 
+def _same_parameters(saved_toml: str, params: Parameters) -> bool:
+    """Whether the checkpoint's parameters are ``params``, compared as read back (so that a file written
+    before a parameter was retired, such as solver.method, still matches)."""
+    if saved_toml == params.to_toml():
+        return True
+    try:
+        return Parameters.from_toml_string(saved_toml).to_toml() == params.to_toml()
+    except ParameterError:
+        return False
+
+
 def restore(path, scene, grid):
     """Put the saved state into ``scene`` and return the run state to continue from."""
     payload = read(path)
-    if payload["model"] != scene.model or payload["parameters_toml"] != scene.params.to_toml():
+    if payload["model"] != scene.model or not _same_parameters(payload["parameters_toml"], scene.params):
         raise CheckpointError(f"checkpoint {path} was written by another model or other parameters")
     saved = payload["grid"]
     if (saved.sample_interval_s, saved.steps_per_sample, saved.chunk_samples) != (
