@@ -26,8 +26,9 @@ import pytest
 
 from viewer.app import ResultsViewer
 from viewer.live import LiveViewer
-from viewer_support import (BrowserSession, canvas_stats, capture_viewer_screenshot, chunks_from_dataset,
-                            colour_fractions, make_results_dataset, static_part, write_results_file)
+from viewer_support import (VIEWPORT, BrowserSession, canvas_stats, capture_viewer_screenshot, chunks_from_dataset,
+                            changed_box, colour_box, colour_fractions, earth_hues, make_results_dataset,
+                            snapshot_canvas, static_part, write_results_file)
 
 pytestmark = [pytest.mark.browser, pytest.mark.timeout(180)]
 
@@ -41,6 +42,13 @@ def screenshot_path(tmp: Path) -> Path:
         return tmp / "viewer_screenshot.png"
     return README_SCREENSHOT if wanted == "1" else Path(wanted)
 T_READOUT = re.compile(r"\bt = ([\d,]+\.\d) s")
+# Colours as the page renders them (three.js tone mapping and the lights shift viewer.scene's):
+# ORBIT_YELLOW (255, 200, 0) comes out near (231, 205, 71), its antialiased edge near (174, 154, 54);
+# the lit face of MOTOR_RED (225, 60, 45) near (218, 57, 46). The pure red (236, 28, 36) of the
+# axes gizmo in the corner lies outside the motor's tolerance.
+ORBIT_DRAWN, ORBIT_TOL = (231, 205, 71), 60
+MOTOR_DRAWN, MOTOR_TOL = (218, 57, 46), 25
+SALMON_DRAWN = (236, 131, 125)   # the ECI X axis (230, 40, 40) as a thin line, before issue 17
 
 
 def _results_file(tmp: Path) -> Path:
@@ -103,10 +111,85 @@ def test_canvas_shows_earth_and_orbit(session):
     _, browser = session
     stats = canvas_stats(browser.page)
     assert "SwiftShader" in stats["renderer"]
-    assert stats["width"] > 400 and stats["height"] == 800
+    assert stats["width"] > 400 and stats["height"] == VIEWPORT["height"]
     assert stats["colours"] > 10            # a blank or one-colour canvas has 1-2 (black sky, glyph)
     assert stats["blue"] > 0.02, stats      # the Earth: a disc many tens of px wide, > 2 % of 1280x800
     assert stats["yellow"] > 5e-4, stats    # the orbit line: 2 px wide and > 256 px long, > 5e-4 of the canvas
+
+
+def test_overview_frames_the_whole_orbit_with_the_earth(session):
+    """Issue 17: at load the orbit's pixels lie inside the 3D canvas (none on its 3-px border) and
+    span at least 40 % of its width; the textured Earth shows sea and land hues, not one blue."""
+    _, browser = session
+    orbit = colour_box(browser.page, ORBIT_DRAWN, ORBIT_TOL)
+    w, h = orbit["width"], orbit["height"]
+    assert orbit["count"] > 300, orbit          # a 2-px line around the Earth: thousands of pixels
+    assert orbit["x0"] >= 3 and orbit["x1"] <= w - 4 and orbit["y0"] >= 3 and orbit["y1"] <= h - 4, orbit
+    assert (orbit["x1"] - orbit["x0"]) / w >= 0.40, orbit
+    hues = earth_hues(browser.page)
+    # Natural Earth: oceans blue; land green, brown and ochre; the disc fills > 10 % of the canvas.
+    assert hues["sea"] > 0.03 and hues["land"] > 0.01, hues
+    assert sum(f > 0.002 for f in hues["hues"]) >= 3, hues      # at least three 30° hue bands
+
+
+def marker_box(viewer, page) -> dict:
+    """The marker's pixels: what changes on the canvas when the "System marker" box is unticked."""
+    page.wait_for_timeout(1500)                  # camera and scene settled
+    snapshot_canvas(page)
+    viewer.player.gui_marker.value = False
+    page.wait_for_timeout(1000)
+    box = changed_box(page)
+    viewer.player.gui_marker.value = True
+    page.wait_for_timeout(1000)
+    return box
+
+
+def test_marker_is_a_screen_space_pin(session):
+    """The system's label is drawn inside the 3D view at the overview and after "Fly to system",
+    at the same size in pixels (a map pin), although the camera is hundreds of times closer."""
+    viewer, browser = session
+    page = browser.page
+    far = marker_box(viewer, page)
+    assert far["count"] > 50, far                # a label of several characters: hundreds of px
+    assert far["x0"] >= 0 and far["x1"] < far["width"] and far["y0"] >= 0 and far["y1"] < far["height"], far
+    page.get_by_role("button", name="Fly to system").click()
+    near = marker_box(viewer, page)
+    page.get_by_role("button", name="Back to overview").click()
+    size = lambda b: (b["x1"] - b["x0"], b["y1"] - b["y0"])  # noqa: E731
+    assert near["count"] > 50, near
+    # the same label box to a few pixels (what the camera sees behind it differs)
+    assert size(near) == pytest.approx(size(far), abs=6), (far, near)
+
+
+def test_fly_to_system_centres_the_motor_and_back(session):
+    """Issue 17: after "Fly to system" the motor's pixels are near the canvas centre (within 5 % of
+    the width and height: the camera looks at the CoM, and the motor sits within a few drawn metres
+    of it); "Back to overview" brings the whole orbit back."""
+    viewer, browser = session
+    page = browser.page
+    page.get_by_role("button", name="Fly to system").click()
+    deadline = time.time() + 15.0
+    while True:
+        motor = colour_box(page, MOTOR_DRAWN, MOTOR_TOL)
+        w, h = motor["width"], motor["height"]
+        centred = motor["count"] > 20 and abs(motor["cx"] - w / 2) < 0.05 * w and abs(motor["cy"] - h / 2) < 0.05 * h
+        if centred or time.time() > deadline:
+            break
+        page.wait_for_timeout(300)
+    assert centred, motor
+    # t = 0 (perigee on +X): the ECI X axis drawn through the system showed as a salmon line
+    # (236, 131, 125) from the system off the canvas; the axes are now off by default.
+    assert viewer.player.t == viewer.timeline.t_range()[0]
+    assert colour_box(page, SALMON_DRAWN, 20)["count"] < 20
+    assert viewer.player.cameras.mode == "system"
+    page.get_by_role("button", name="Back to overview").click()
+    deadline = time.time() + 15.0
+    while True:
+        orbit = colour_box(page, ORBIT_DRAWN, ORBIT_TOL)
+        if (orbit["count"] > 300 and (orbit["x1"] - orbit["x0"]) / orbit["width"] >= 0.40) or time.time() > deadline:
+            break
+        page.wait_for_timeout(300)
+    assert (orbit["x1"] - orbit["x0"]) / orbit["width"] >= 0.40, orbit
 
 
 def test_play_moves_time_readout_and_picture(session, tmp_path):

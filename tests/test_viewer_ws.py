@@ -16,6 +16,7 @@ import warnings
 
 import numpy as np
 import pytest
+import viser
 
 from viewer.app import ResultsViewer
 from viewer.server import NonLoopbackHostWarning, is_loopback, make_server
@@ -54,8 +55,7 @@ def node(v, name):
 
 def test_scene_nodes(viewer):
     assert viewer.port > 0 and viewer.url.startswith("http://127.0.0.1:")
-    earth = node(viewer, "/world/earth")
-    assert earth.radius == pytest.approx(EARTH_RADIUS / SCENE_UNIT_M)
+    assert isinstance(node(viewer, "/world/earth"), viser.GlbHandle)   # the textured sphere
     for name in ("/world", "/world/orbit", "/world/trail", "/world/eci_axes", "/world/mmet",
                  "/world/mmet/motor", "/world/mmet/payload1", "/world/mmet/payload2"):
         node(viewer, name)
@@ -477,7 +477,7 @@ def test_bodies_ride_on_their_new_orbits_after_the_exaggeration_fades(release_vi
 
 
 def test_camera_follow_keeps_the_centre_of_mass_after_the_cut(release_file):
-    """Follow stays on the CoM of all bodies (on the old orbit through the cut)."""
+    """After "Fly to system", follow stays on the CoM of all bodies (on the old orbit through the cut)."""
     from viewer_support import DrainingClient
     v = ResultsViewer(release_file, port=0, start=False)
     client = DrainingClient(v.port)
@@ -486,6 +486,7 @@ def test_camera_follow_keeps_the_centre_of_mass_after_the_cut(release_file):
         while not v.server.get_clients() and time.time() < deadline:
             time.sleep(0.02)
         assert v.server.get_clients()
+        v.player.fly_to("system")                         # what the "Fly to system" button does
         time.sleep(1.1)                                   # FOLLOW_SETTLE_S after a (re)placement
         for t in (1000.0, 3000.0, 4200.0):
             scrub(v, t)
@@ -552,3 +553,79 @@ def test_cli_view_serves_a_release_run(release_file):
         if proc.poll() is None:
             proc.kill()
             proc.wait()
+
+
+# --- the Earth and the camera framing (issue 17) -------------------------------------------------
+
+def test_textured_earth_maps_the_natural_earth_image_by_longitude_and_latitude():
+    """The sphere has the Earth's radius; u runs with longitude from −180° and v with latitude
+    from the south pole, so (u, v) = (0.5, 0.5) is Greenwich on the equator, on +X at t = 0; the
+    Earth turns at 7.2921e-5 rad/s, once per sidereal day (86 164.1 s)."""
+    from PIL import Image
+
+    from viewer.earth import earth_image_path, earth_rotation_wxyz, textured_earth
+    from viewer.timeline import quat_to_matrix
+    radius = EARTH_RADIUS / SCENE_UNIT_M
+    mesh = textured_earth(radius)
+    assert mesh is not None, "cartopy's Natural Earth image is a declared dependency"
+    assert np.linalg.norm(mesh.vertices, axis=1) == pytest.approx(radius, rel=1e-12)
+    uv = mesh.visual.uv
+    lon = np.arctan2(mesh.vertices[:, 1], mesh.vertices[:, 0])
+    lat = np.arcsin(np.clip(mesh.vertices[:, 2] / radius, -1, 1))
+    inner = (uv[:, 0] > 1e-9) & (uv[:, 0] < 1 - 1e-9)       # the doubled seam column is ±180°
+    assert uv[inner, 0] == pytest.approx((lon[inner] + np.pi) / (2 * np.pi), abs=1e-9)
+    assert uv[:, 1] == pytest.approx(lat / np.pi + 0.5, abs=1e-9)
+    assert Image.open(earth_image_path()).size == (720, 360)   # equirectangular: 2:1
+    sidereal_day_s = 86164.0905
+    assert quat_to_matrix(earth_rotation_wxyz(sidereal_day_s / 4)) @ np.array([1.0, 0, 0]) == pytest.approx(
+        [0.0, 1.0, 0.0], abs=1e-4)
+
+
+def test_fit_view_keeps_every_point_inside_the_field_of_view():
+    """Truth: the angle of each framed point from the camera axis, vertically and horizontally,
+    against the half-angles of a 50° vertical field of view at aspect 0.84, with the margin."""
+    from viewer.camera import FIT_MARGIN, FOV_RAD, fit_view
+    rng = np.random.default_rng(1)
+    points = rng.normal(size=(500, 3)) * [8.0, 5.0, 1.0] + [-1.7, 0.3, 0.0]
+    direction = np.array([0.0, -0.57, 0.82])
+    aspect = 0.84
+    position, look_at = fit_view(points, direction, aspect)
+    forward = (look_at - position) / np.linalg.norm(look_at - position)
+    right = np.cross(forward, [0, 0, 1.0])
+    right /= np.linalg.norm(right)
+    up = np.cross(right, forward)
+    rel = points - position
+    depth = rel @ forward
+    tan_x, tan_y = np.abs(rel @ right) / depth, np.abs(rel @ up) / depth
+    assert np.all(depth > 0)
+    assert tan_x.max() <= np.tan(FOV_RAD / 2) * aspect * FIT_MARGIN * (1 + 1e-9)
+    assert tan_y.max() <= np.tan(FOV_RAD / 2) * FIT_MARGIN * (1 + 1e-9)
+    # tight: some point touches one of the two margins
+    assert max(tan_x.max() / (np.tan(FOV_RAD / 2) * aspect), tan_y.max() / np.tan(FOV_RAD / 2)) == pytest.approx(
+        FIT_MARGIN, rel=1e-6)
+
+
+def test_fly_to_system_and_back_move_the_camera_target(viewer):
+    """The overview looks at the orbit's middle, well away from the system; "Fly to system" looks at
+    the CoM from a few drawn tether spans; "Back to overview" returns to the overview target."""
+    from viewer.camera import OVERVIEW, SYSTEM
+    from viewer_support import DrainingClient
+    client = DrainingClient(viewer.port)
+    try:
+        deadline = time.time() + 5.0
+        while not viewer.server.get_clients() and time.time() < deadline:
+            time.sleep(0.02)
+        (c,) = viewer.server.get_clients().values()
+        com = viewer.timeline.pose_at(viewer.player.t).com_m / SCENE_UNIT_M
+        overview = np.array(c.camera.look_at)
+        a = R_PERIGEE / (1 - 0.2) / SCENE_UNIT_M
+        assert np.linalg.norm(overview - com) > 0.5 * a          # framed on the whole orbit, not the system
+        assert np.linalg.norm(np.array(c.camera.position) - overview) > 2 * a
+        viewer.player.fly_to(SYSTEM)
+        assert np.array(c.camera.look_at) == pytest.approx(com, abs=1e-9)
+        half_span = viewer.player._drawn_half_span()
+        assert 2 * half_span < np.linalg.norm(np.array(c.camera.position) - com) < 20 * half_span
+        viewer.player.fly_to(OVERVIEW)
+        assert np.array(c.camera.look_at) == pytest.approx(overview, abs=1e-6)
+    finally:
+        client.close()

@@ -213,7 +213,7 @@ CHROMIUM = "/usr/bin/chromium"
 CHROME_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
                "--disable-background-networking", "--disable-component-update", "--disable-sync",
                "--use-angle=swiftshader", "--enable-unsafe-swiftshader"]
-VIEWPORT = {"width": 1280, "height": 800}
+VIEWPORT = {"width": 1400, "height": 850}   # the window size of issue 17
 
 
 def is_loopback_url(url: str) -> bool:
@@ -248,14 +248,14 @@ def _release_playwright() -> None:
 class BrowserSession:
     """A fresh-profile headless chromium page that aborts and logs every non-loopback request."""
 
-    def __init__(self, profile_dir: str | Path):
+    def __init__(self, profile_dir: str | Path, viewport: dict | None = None):
         self.blocked: list[str] = []
         self.requests: list[str] = []
         self.page_errors: list[str] = []
         self._pw = _acquire_playwright()
         try:
             self.context = self._pw.chromium.launch_persistent_context(
-                str(profile_dir), executable_path=CHROMIUM, headless=True, args=CHROME_ARGS, viewport=VIEWPORT)
+                str(profile_dir), executable_path=CHROMIUM, headless=True, args=CHROME_ARGS, viewport=viewport or VIEWPORT)
         except BaseException:
             _release_playwright()
             raise
@@ -360,6 +360,104 @@ _COLOUR_FRACTIONS_JS = """
 def colour_fractions(page, colours, tol: int = 40) -> list[float]:
     """Fraction of the 3D canvas's pixels within ``tol`` (per channel) of each RGB colour."""
     return page.evaluate(_COLOUR_FRACTIONS_JS, [[list(c) for c in colours], tol])
+
+
+_COLOUR_BOX_JS = """
+([colour, tol]) => {
+  const canvases = Array.from(document.querySelectorAll('canvas'));
+  const gl = canvases.reduce((a, b) => (a.width * a.height >= b.width * b.height ? a : b));
+  const c2 = document.createElement('canvas');
+  c2.width = gl.width; c2.height = gl.height;
+  const ctx = c2.getContext('2d');
+  ctx.drawImage(gl, 0, 0);
+  const w = c2.width, h = c2.height, d = ctx.getImageData(0, 0, w, h).data;
+  let n = 0, sx = 0, sy = 0, x0 = w, x1 = -1, y0 = h, y1 = -1;
+  for (let i = 0; i < d.length; i += 4) {
+    if (Math.abs(d[i] - colour[0]) <= tol && Math.abs(d[i + 1] - colour[1]) <= tol && Math.abs(d[i + 2] - colour[2]) <= tol) {
+      const p = i / 4, x = p % w, y = Math.floor(p / w);
+      n++; sx += x; sy += y;
+      if (x < x0) x0 = x; if (x > x1) x1 = x; if (y < y0) y0 = y; if (y > y1) y1 = y;
+    }
+  }
+  return {count: n, width: w, height: h, x0: x0, x1: x1, y0: y0, y1: y1,
+          cx: n ? sx / n : null, cy: n ? sy / n : null};
+}
+"""
+
+
+def colour_box(page, colour, tol: int = 40) -> dict:
+    """Count, bounding box (x0, x1, y0, y1) and centroid (cx, cy) of the 3D canvas's pixels within
+    ``tol`` (per channel) of an RGB colour, with the canvas size."""
+    return page.evaluate(_COLOUR_BOX_JS, [list(colour), tol])
+
+
+_EARTH_HUES_JS = """
+() => {
+  const canvases = Array.from(document.querySelectorAll('canvas'));
+  const gl = canvases.reduce((a, b) => (a.width * a.height >= b.width * b.height ? a : b));
+  const c2 = document.createElement('canvas');
+  c2.width = gl.width; c2.height = gl.height;
+  const ctx = c2.getContext('2d');
+  ctx.drawImage(gl, 0, 0);
+  const d = ctx.getImageData(0, 0, c2.width, c2.height).data;
+  let sea = 0, land = 0;
+  const hues = new Array(12).fill(0);
+  for (let i = 0; i < d.length; i += 4) {
+    const r = d[i], g = d[i + 1], b = d[i + 2];
+    const max = Math.max(r, g, b), min = Math.min(r, g, b);
+    if (max < 40 || max - min < 12) continue;          // sky, shadow and grey: no hue
+    if (b > r + 15 && b >= g) sea++;
+    else if (g >= b || r >= b) land++;                 // greens, browns, ochres
+    let hue;
+    if (max === r) hue = ((g - b) / (max - min) + 6) % 6;
+    else if (max === g) hue = (b - r) / (max - min) + 2;
+    else hue = (r - g) / (max - min) + 4;
+    hues[Math.floor(hue * 2) % 12]++;
+  }
+  const n = c2.width * c2.height;
+  return {sea: sea / n, land: land / n, hues: hues.map((k) => k / n)};
+}
+"""
+
+
+def earth_hues(page) -> dict:
+    """Fractions of the 3D canvas that are sea-blue and land-coloured (green, brown, ochre), and of
+    each 30° hue band (pixels darker than 40 or nearly grey have no hue and are left out)."""
+    return page.evaluate(_EARTH_HUES_JS)
+
+
+_CANVAS_DIFF_JS = """
+(store) => {
+  const canvases = Array.from(document.querySelectorAll('canvas'));
+  const gl = canvases.reduce((a, b) => (a.width * a.height >= b.width * b.height ? a : b));
+  const c2 = document.createElement('canvas');
+  c2.width = gl.width; c2.height = gl.height;
+  const ctx = c2.getContext('2d');
+  ctx.drawImage(gl, 0, 0);
+  const w = c2.width, h = c2.height, d = ctx.getImageData(0, 0, w, h).data;
+  if (store) { window.__mmetSnapshot = d; return null; }
+  const old = window.__mmetSnapshot;
+  let n = 0, x0 = w, x1 = -1, y0 = h, y1 = -1;
+  for (let i = 0; i < d.length; i += 4) {
+    if (Math.abs(d[i] - old[i]) + Math.abs(d[i + 1] - old[i + 1]) + Math.abs(d[i + 2] - old[i + 2]) > 30) {
+      const p = i / 4, x = p % w, y = Math.floor(p / w);
+      n++;
+      if (x < x0) x0 = x; if (x > x1) x1 = x; if (y < y0) y0 = y; if (y > y1) y1 = y;
+    }
+  }
+  return {count: n, width: w, height: h, x0: x0, x1: x1, y0: y0, y1: y1};
+}
+"""
+
+
+def snapshot_canvas(page) -> None:
+    """Keep the 3D canvas's current pixels in the page for :func:`changed_box`."""
+    page.evaluate(_CANVAS_DIFF_JS, True)
+
+
+def changed_box(page) -> dict:
+    """Count and bounding box of the pixels that changed since :func:`snapshot_canvas`."""
+    return page.evaluate(_CANVAS_DIFF_JS, False)
 
 
 def capture_viewer_screenshot(page, path: str | Path) -> Path:

@@ -24,10 +24,10 @@ import numpy as np
 import viser
 
 from .data import Geometry, Release
-from .camera import Cameras
+from .camera import OVERVIEW, SYSTEM, Cameras
 from mmet_mb.orbit import conic_points as osculating_orbit_points, period_of_state as period_from_state
 from .plots import PlotPanels
-from .scene import RELEASE_ORBIT_COLOUR_NAMES, MmetScene, ViewSettings
+from .scene import RELEASE_ORBIT_COLOUR_NAMES, SCENE_UNIT_M, MmetScene, ViewSettings
 from .timeline import Pose
 
 log = logging.getLogger(__name__)
@@ -186,7 +186,7 @@ class Player:
         speed = speed if speed is not None else (self._period_s / 60.0 if self._period_s else 100.0)
         self.speed = float(f"{speed:.4g}")
         self._build_gui(rng)
-        self.cameras = Cameras(server, source, lambda: self.t)
+        self.cameras = Cameras(server, source, lambda: self.t, self._drawn_half_span)
         server.on_client_connect(self._on_client_connect)
         self.cameras.set_initial()
         self._camera_has_data = rng is not None  # live mode: aim the cameras again at the first data
@@ -211,11 +211,16 @@ class Player:
                 self.gui_stop_sim.on_click(lambda _: self.request_stop())
         with gui.add_folder("View"):
             self.gui_view = gui.add_dropdown("View", (VIEW_EARTH, VIEW_BODY), initial_value=VIEW_EARTH)
+            self.gui_fly_system = gui.add_button("Fly to system", icon=viser.Icon.FOCUS_2)
+            self.gui_fly_overview = gui.add_button("Back to overview", icon=viser.Icon.WORLD)
             self.gui_exaggeration = gui.add_slider("Tether scale ×", min=1.0, max=200.0, step=1.0,
                                                    initial_value=self.settings.exaggeration)
             self.gui_body_size = gui.add_slider("Body size ×", min=1.0, max=10000.0, step=1.0,
                                                 initial_value=self.settings.body_size)
             self.gui_trail = gui.add_checkbox("CoM trail", initial_value=self.settings.show_trail)
+            # Off by default: the X axis runs through perigee, i.e. through the system at t = 0.
+            self.gui_axes = gui.add_checkbox("ECI axes", initial_value=self.settings.show_axes)
+            self.gui_marker = gui.add_checkbox("System marker", initial_value=self.settings.show_marker)
             self.gui_plot_span = gui.add_dropdown("Plot span", tuple(PLOT_SPANS), initial_value="Whole run")
         with gui.add_folder("Read-out"):
             self.gui_readout = gui.add_markdown("**t** = –")
@@ -224,8 +229,10 @@ class Player:
         self.gui_play_button.on_click(lambda _: self.toggle_playing())
         self.gui_time.on_update(self._on_time_slider)
         self.gui_view.on_update(lambda _: self._on_view_change())
+        self.gui_fly_system.on_click(lambda _: self.fly_to(SYSTEM))
+        self.gui_fly_overview.on_click(lambda _: self.fly_to(OVERVIEW))
         for handle in (self.gui_speed, self.gui_loop, self.gui_follow, self.gui_exaggeration, self.gui_body_size,
-                       self.gui_trail, self.gui_plot_span):
+                       self.gui_trail, self.gui_axes, self.gui_marker, self.gui_plot_span):
             handle.on_update(lambda _: self._set_dirty())
         self._previous_exaggeration = self.settings.exaggeration
 
@@ -261,6 +268,25 @@ class Player:
         """Live mode: ask the running simulation to stop (the next ``push`` returns False)."""
         self.stop_requested = True
 
+    def fly_to(self, mode: str) -> None:
+        """The "Fly to system" / "Back to overview" buttons (in the body-centred view they return
+        to the Earth-centred one first)."""
+        with self._state:
+            if self.gui_view.value == VIEW_BODY:
+                self.cameras.mode = mode
+                self.gui_view.value = VIEW_EARTH   # its callback places the cameras
+            else:
+                self.cameras.fly_to(mode, False)
+            self._dirty = True
+
+    def _drawn_half_span(self) -> float:
+        """Half-span of the tether system as drawn (exaggerated), scene units."""
+        if self.source.t_range() is None:
+            return 0.05
+        pose = self.source.pose_at(self.t)
+        half = float(np.max(np.linalg.norm(pose.body_offset_m, axis=1)))
+        return half * (1.0 if self.gui_view.value == VIEW_BODY else float(self.gui_exaggeration.value)) / SCENE_UNIT_M
+
     def _on_view_change(self) -> None:
         body = self.gui_view.value == VIEW_BODY
         # True scale in the body-centred view; restore the user's exaggeration when leaving it.
@@ -283,6 +309,8 @@ class Player:
         s.body_size = float(self.gui_body_size.value)
         s.body_centred = self.gui_view.value == VIEW_BODY
         s.show_trail = bool(self.gui_trail.value)
+        s.show_axes = bool(self.gui_axes.value)
+        s.show_marker = bool(self.gui_marker.value)
 
     def step(self, wall_dt: float) -> bool:
         """Advance playback by ``wall_dt`` seconds of wall time and render; True if a frame was drawn."""

@@ -30,6 +30,7 @@ import numpy as np
 import viser
 
 from .data import Geometry
+from .earth import earth_rotation_wxyz, textured_earth
 from .timeline import Pose
 
 SCENE_UNIT_M = 1.0e6
@@ -46,6 +47,8 @@ RELEASE_ORBIT_COLOURS = {"payload1": (255, 150, 40), "payload2": (225, 80, 225),
 RELEASE_ORBIT_COLOUR_NAMES = {"payload1": "orange", "payload2": "magenta", "facility": "grey"}
 RELEASE_FADE_ORBITS = 0.03   # exaggeration k → ×1 over this many orbital periods after the cut (~4 min)
 
+MARKER_TEXT = "MMET ▼"
+
 # Display radii of bodies the model treats as points (m, before the body-size factor).
 POINT_RADIUS_MASS_POINT_M = 0.5
 POINT_RADIUS_BODY_M = 1.5
@@ -57,6 +60,8 @@ class ViewSettings:
     body_size: float = 2000.0    # extra factor on body meshes only (they are metres on a 100 km tether)
     body_centred: bool = False
     show_trail: bool = True
+    show_axes: bool = False
+    show_marker: bool = True
 
 
 def cylinder_mesh(radius: float, length: float, axis: np.ndarray, segments: int = 24) -> tuple[np.ndarray, np.ndarray]:
@@ -128,8 +133,13 @@ class MmetScene:
 
         self.world = scene.add_frame("/world", show_axes=False)
         r_earth = geometry.earth_radius_m / SCENE_UNIT_M
-        self.earth = scene.add_icosphere("/world/earth", radius=r_earth, color=EARTH_BLUE, subdivisions=6,
-                                         cast_shadow=False, receive_shadow=False)
+        self.earth_radius = r_earth
+        mesh = textured_earth(r_earth)
+        if mesh is not None:
+            self.earth = scene.add_mesh_trimesh("/world/earth", mesh, cast_shadow=False, receive_shadow=False)
+        else:
+            self.earth = scene.add_icosphere("/world/earth", radius=r_earth, color=EARTH_BLUE, subdivisions=6,
+                                             cast_shadow=False, receive_shadow=False)
         # ECI axes as thin screen-space lines (a cylinder glyph would be tens of km thick, and the
         # X axis runs through perigee, where the system starts); hidden in the body-centred view.
         axis_points = np.array([[[0, 0, 0], [1, 0, 0]], [[0, 0, 0], [0, 1, 0]], [[0, 0, 0], [0, 0, 1]]],
@@ -143,6 +153,9 @@ class MmetScene:
         self.trail = scene.add_line_segments("/world/trail", points=np.zeros((1, 2, 3), np.float32),
                                              colors=TRAIL_CYAN, thickness=3.0, thickness_units="screen")
         self.mmet = scene.add_frame("/world/mmet", show_axes=False)
+        # A map pin: screen-sized, drawn over everything, so the system is found at any zoom.
+        self.marker = scene.add_label("/world/mmet/marker", MARKER_TEXT, font_size_mode="screen",
+                                      font_screen_scale=1.0, depth_test=False, anchor="bottom-center")
 
         self.body_handles: dict[int, viser.SceneNodeHandle] = {}
         self.mass_point_index = [i for i, n in enumerate(geometry.body_names)
@@ -210,7 +223,9 @@ class MmetScene:
         # Absolute positions (not deltas): viser drops pose updates below rtol 1e-5 of the value,
         # and an absolute update catches up on the next frame instead of accumulating the error.
         self.world.position = -com if settings.body_centred else np.zeros(3)
-        self.axes.visible = not settings.body_centred
+        self.earth.wxyz = earth_rotation_wxyz(pose.t)
+        self.axes.visible = settings.show_axes and not settings.body_centred
+        self.marker.visible = settings.show_marker
         self.mmet.position = com
         offsets = pose.body_offset_m * (k / SCENE_UNIT_M)
         body_scale = settings.exaggeration * settings.body_size   # glyph size: not faded after a cut
