@@ -1,8 +1,8 @@
 """What the playback viewer (:mod:`viewer.app`) and the live viewer (:mod:`viewer.live`) share:
 the viser server itself, its address, and serving until Ctrl-C.
 
-The server binds to 127.0.0.1 by default; any other address warns (the viewer has no
-authentication).
+The server binds to ``mmet_mb.parameters.VIEWER_HOST`` (127.0.0.1) and ``VIEWER_PORT`` by
+default; any other address than a loopback one warns (the viewer has no authentication).
 """
 
 from __future__ import annotations
@@ -13,8 +13,8 @@ import warnings
 
 import viser
 
-DEFAULT_HOST = "127.0.0.1"
-DEFAULT_PORT = 8080
+from mmet_mb.parameters import VIEWER_HOST as DEFAULT_HOST
+from mmet_mb.parameters import VIEWER_PORT as DEFAULT_PORT
 
 
 class NonLoopbackHostWarning(UserWarning):
