@@ -10,6 +10,8 @@ that a spherical-Earth model accepts. Units: km in the table, m and kg/m³ in th
 
 from __future__ import annotations
 
+import math
+
 from .ops import NUMPY
 
 # (base altitude h0 km, nominal density ρ0 kg/m³, scale height H km), Vallado (2013) Table 8-4.
@@ -27,19 +29,26 @@ VALLADO_TABLE_8_4 = (
 
 
 def exponential_density(altitude_m, ops=NUMPY):
-    """ρ(h), kg/m³, of Vallado's Table 8-4 at altitude h (m): the band is picked, then one exponential.
+    """ρ(h), kg/m³, of Vallado's Table 8-4 at altitude h (m).
 
-    Written as a selection of the band's (h0, ρ0, H) followed by a single exp, so that the symbolic
-    version (one nested IfThenElse per constant) costs comparisons and one exponential per call.
+    Written as ρ = exp(c_k − h/H_k) with c_k = ln ρ0_k + h0_k/H_k: two selections of the band's constants
+    (a nested IfThenElse each, from the top band down, so orbital altitudes meet their band after a
+    few comparisons) and one exponential; the symbolic tree stays small (see ops).
     """
-    h0, rho0, scale = (ops.const(v) for v in (1e3 * VALLADO_TABLE_8_4[0][0], VALLADO_TABLE_8_4[0][1],
-                                              1e3 * VALLADO_TABLE_8_4[0][2]))
-    for base_km, density, height_km in VALLADO_TABLE_8_4[1:]:
-        above = altitude_m >= 1e3 * base_km
-        h0 = ops.where(above, ops.const(1e3 * base_km), h0)
-        rho0 = ops.where(above, ops.const(density), rho0)
-        scale = ops.where(above, ops.const(1e3 * height_km), scale)
-    return rho0 * ops.exp((h0 - altitude_m) / scale)
+    c, inverse_scale = _band_constants(0)
+    c, inverse_scale = ops.const(c), ops.const(inverse_scale)
+    for k in range(1, len(VALLADO_TABLE_8_4)):
+        above = altitude_m >= 1e3 * VALLADO_TABLE_8_4[k][0]
+        ck, ik = _band_constants(k)
+        c = ops.where(above, ops.const(ck), c)
+        inverse_scale = ops.where(above, ops.const(ik), inverse_scale)
+    return ops.exp(c - altitude_m * inverse_scale)
+
+
+def _band_constants(k: int) -> tuple[float, float]:
+    """(ln ρ0 + h0/H, 1/H) of band k, in kg/m³ and m."""
+    base_km, density, height_km = VALLADO_TABLE_8_4[k]
+    return math.log(density) + base_km / height_km, 1.0 / (1e3 * height_km)
 
 
 __all__ = ["VALLADO_TABLE_8_4", "exponential_density"]

@@ -21,7 +21,10 @@ from exudyn.itemInterface import (
     ObjectGround, VObjectConnectorCartesianSpringDamper, VObjectConnectorRigidBodySpringDamper,
 )
 
-from .ops import SYMBOLIC
+from .ops import SYMBOLIC, _esym
+
+_MINUS_FORCE_NO_TORQUE = _esym.Matrix([[-1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0],
+                                       [0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
 
 
 def rotate_xyz(angles, u, ops=SYMBOLIC):
@@ -34,7 +37,7 @@ def rotate_xyz(angles, u, ops=SYMBOLIC):
 
 
 def add_position_force(scene, body: int, local_position, force_law, keep: list) -> int:
-    """A connector applying ``force_law(r, v) -> (Fx, Fy, Fz)`` (symbolic, N) at a point of ``body``."""
+    """A connector applying ``force_law(r, v)`` (a symbolic 3-vector, N) at a point of ``body``."""
     mbs = scene.mbs
     marker = mbs.AddMarker(MarkerBodyPosition(bodyNumber=body, localPosition=[float(v) for v in local_position]))
     item = mbs.AddObject(ObjectConnectorCartesianSpringDamper(
@@ -42,8 +45,7 @@ def add_position_force(scene, body: int, local_position, force_law, keep: list) 
         visualization=VObjectConnectorCartesianSpringDamper(show=False)))
 
     def spring_force(mbs_, t, item_number, displacement, velocity, stiffness, damping, offset):
-        force = force_law(displacement, velocity)
-        return [-force[0], -force[1], -force[2]]
+        return -1.0 * force_law(displacement, velocity)
     symbolic = CreateSymbolicUserFunction(mbs, spring_force, "springForceUserFunction", item)
     mbs.SetObjectParameter(item, "springForceUserFunction", symbolic)
     keep.append(symbolic)          # the expression tree must outlive the item
@@ -75,8 +77,8 @@ def add_attitude_force(scene, body: int, local_position, force_law, keep: list) 
 
     def force_torque(mbs_, t, item_number, displacement, rotation, velocity, angular_velocity, stiffness, damping,
                      rot_joint0, rot_joint1, offset):
-        force = force_law(displacement, velocity, lambda u: rotate_xyz(rotation, u))
-        return [-force[0], -force[1], -force[2], 0.0, 0.0, 0.0]
+        # (−F, 0): a constant 6×3 matrix times the force vector evaluates the force once
+        return _MINUS_FORCE_NO_TORQUE * force_law(displacement, velocity, lambda u: rotate_xyz(rotation, u))
     symbolic = CreateSymbolicUserFunction(mbs, force_torque, "springForceTorqueUserFunction", item)
     mbs.SetObjectParameter(item, "springForceTorqueUserFunction", symbolic)
     keep.append(symbolic)

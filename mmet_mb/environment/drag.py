@@ -42,29 +42,31 @@ def mean_cylinder_area_m2(radius_m: float, length_m: float) -> float:
 
 
 def point_drag(wind, density, drag_coefficient: float, area_m2: float, ops=NUMPY):
-    """F = −½ ρ C_D A |v_rel| v_rel, N, for a fixed area."""
-    factor = -0.5 * drag_coefficient * area_m2 * density * _norm(wind, ops)
-    return tuple(factor * w for w in wind)
+    """F = −½ ρ C_D A |v_rel| v_rel, N, for a fixed area (an ``ops.vector``)."""
+    return (-0.5 * drag_coefficient * area_m2 * density * _norm(wind, ops)) * ops.vector(wind)
 
 
 def cylinder_drag(wind, axis, density, drag_coefficient: float, radius_m: float, length_m: float, ops=NUMPY):
     """Drag on a solid cylinder with unit axis ``axis`` (components), N: silhouette area against the wind."""
-    speed = _norm(wind, ops)
+    speed2 = wind[0] * wind[0] + wind[1] * wind[1] + wind[2] * wind[2]
     along = wind[0] * axis[0] + wind[1] * axis[1] + wind[2] * axis[2]      # |v_rel| (â·ŵ)
-    across = ops.sqrt(ops.abs(speed * speed - along * along))            # |v_rel| √(1 − (â·ŵ)²)
+    across = ops.sqrt(ops.abs(speed2 - along * along))                   # |v_rel| √(1 − (â·ŵ)²)
     # A·|v_rel| = 2 r L |v_rel| √(1 − (â·ŵ)²) + π r² |v_rel| |â·ŵ|
     area_speed = 2.0 * radius_m * length_m * across + math.pi * radius_m**2 * ops.abs(along)
-    factor = -0.5 * drag_coefficient * density * area_speed
-    return tuple(factor * w for w in wind)
+    return (-0.5 * drag_coefficient * density * area_speed) * ops.vector(wind)
 
 
 def crossflow_drag(wind, direction, density, drag_coefficient: float, diameter_m: float, length_m: float,
                    ops=NUMPY):
-    """Cross-flow drag on a tether piece along the unit vector ``direction``, N."""
+    """Cross-flow drag on a tether piece along the unit vector ``direction``, N.
+
+    With s = v_rel·û: |v_n| = √(|v_rel|² − s²) and v_n = v_rel − s û (s once per use, see ops).
+    """
+    speed2 = wind[0] * wind[0] + wind[1] * wind[1] + wind[2] * wind[2]
     along = wind[0] * direction[0] + wind[1] * direction[1] + wind[2] * direction[2]
-    normal = tuple(w - along * u for w, u in zip(wind, direction))
-    factor = -0.5 * drag_coefficient * diameter_m * length_m * density * _norm(normal, ops)
-    return tuple(factor * n for n in normal)
+    normal_speed = ops.sqrt(ops.abs(speed2 - along * along))
+    factor = -0.5 * drag_coefficient * diameter_m * length_m * density * normal_speed
+    return factor * (ops.vector(wind) - along * ops.vector(direction))
 
 
 __all__ = ["relative_wind", "mean_cylinder_area_m2", "point_drag", "cylinder_drag", "crossflow_drag"]

@@ -25,28 +25,27 @@ from .ops import NUMPY, SYMBOLIC
 from .pieces import DragPiece, drag_pieces, j2_points
 
 
-def _add(a, b):
-    return tuple(x + y for x, y in zip(a, b))
-
-
 def piece_drag_force(piece: DragPiece, r, v, rotate, p, ops=NUMPY):
-    """Drag force (Fx, Fy, Fz), N, on one piece at ECI position r and velocity v (component tuples).
+    """Drag force on one piece at ECI position r and velocity v (component tuples), N, as an ``ops.vector``.
 
-    ``rotate(u)`` maps a node-frame vector to ECI components (unused for pieces without attitude).
+    ``rotate(u)`` maps a node-frame vector to ECI components (unused for pieces without attitude). The
+    parts are summed per unit density and multiplied by ρ once (one density per piece, see ops).
     """
     env = p.environment
     wind = relative_wind(r, v, env.earth_rotation_rad_s)
     altitude = ops.sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]) - p.orbit.earth_radius_m
-    density = exponential_density(altitude, ops)
     cd = env.drag_coefficient
-    force = (0.0, 0.0, 0.0)
+    parts = []
     if piece.fixed_area_m2 > 0.0:
-        force = _add(force, point_drag(wind, density, cd, piece.fixed_area_m2, ops))
+        parts.append(point_drag(wind, 1.0, cd, piece.fixed_area_m2, ops))
     for radius, length, axis in piece.cylinders:
-        force = _add(force, cylinder_drag(wind, rotate(axis), density, cd, radius, length, ops))
+        parts.append(cylinder_drag(wind, rotate(axis), 1.0, cd, radius, length, ops))
     for diameter, length, direction in piece.tether_halves:
-        force = _add(force, crossflow_drag(wind, rotate(direction), density, cd, diameter, length, ops))
-    return force
+        parts.append(crossflow_drag(wind, rotate(direction), 1.0, cd, diameter, length, ops))
+    total = parts[0]
+    for part in parts[1:]:
+        total = total + part
+    return exponential_density(altitude, ops) * total
 
 
 def install_environment(scene) -> None:
@@ -64,8 +63,7 @@ def install_environment(scene) -> None:
             record["j2_sets"].append((node.name, positions, masses))
             for position, mass in zip(positions, masses):
                 def j2_force(r, v, m=float(mass)):
-                    a = j2_acceleration(r[0], r[1], r[2], mu, j2, radius, SYMBOLIC)
-                    return (m * a[0], m * a[1], m * a[2])
+                    return m * j2_acceleration(r[0], r[1], r[2], mu, j2, radius, SYMBOLIC)
                 add_position_force(scene, node.body, position, j2_force, keep)
     if env.drag:
         from ..simulation import current_states
@@ -104,7 +102,7 @@ def environment_observables(states) -> dict[str, np.ndarray]:
             r = states.point(piece.node_name, piece.local_position)
             v = states.point_velocity(piece.node_name, piece.local_position)
             R = states.rotation[piece.node_name]
-            force = np.stack(piece_drag_force(piece, tuple(r.T), tuple(v.T), lambda u: tuple((R @ u).T), p), axis=1)
+            force = piece_drag_force(piece, tuple(r.T), tuple(v.T), lambda u: tuple((R @ u).T), p).T
             power += np.einsum("ni,ni->n", force, v)
             largest = np.maximum(largest, np.linalg.norm(force, axis=1))
         masses = np.array([n.mass_kg for n in scene.nodes])

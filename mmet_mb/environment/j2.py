@@ -23,12 +23,12 @@ from .ops import NUMPY
 
 
 def j2_acceleration(x, y, z, mu: float, j2: float, radius_m: float, ops=NUMPY):
-    """(a_x, a_y, a_z) of the J2 term, m/s², at ECI position (x, y, z), m."""
+    """The J2 acceleration at ECI position (x, y, z), m, as an ``ops.vector`` (a_x, a_y, a_z), m/s²."""
     r2 = x * x + y * y + z * z
     r = ops.sqrt(r2)
     k = -1.5 * j2 * mu * radius_m * radius_m / (r2 * r2 * r)
     zz = 5.0 * z * z / r2
-    return k * x * (1.0 - zz), k * y * (1.0 - zz), k * z * (3.0 - zz)
+    return k * ops.vector((x * (1.0 - zz), y * (1.0 - zz), z * (3.0 - zz)))
 
 
 def j2_potential_energy(x, y, z, mass_kg, mu: float, j2: float, radius_m: float, ops=NUMPY):

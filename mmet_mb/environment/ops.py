@@ -4,6 +4,10 @@ Each force law (J2, atmosphere, drag) is written once, over an ``ops`` namespace
 with :data:`NUMPY` on sampled states (observables, energy audit, tests) and with :data:`SYMBOLIC` inside
 Exudyn's symbolic user functions, which Exudyn evaluates in C++ at every solver stage (no Python call).
 So the force the solver applies and the force the observables report are the same expression.
+
+Exudyn evaluates a symbolic expression as a tree: a Python variable used twice is evaluated twice.
+The formulas therefore keep shared factors outside vectors (``scalar * vector(...)`` evaluates the
+scalar once): ``vector`` makes a 3-vector, (3, n) for numpy.
 """
 
 from __future__ import annotations
@@ -17,11 +21,11 @@ _esym = exu.symbolic
 
 NUMPY = SimpleNamespace(
     name="numpy", sqrt=np.sqrt, exp=np.exp, abs=np.abs, sin=np.sin, cos=np.cos,
-    where=np.where, const=float)
+    where=np.where, const=float, vector=lambda components: np.stack(np.broadcast_arrays(*components)))
 
 SYMBOLIC = SimpleNamespace(
     # IfThenElse needs symbolic operands: constants are wrapped with const (esym.Real).
     name="symbolic", sqrt=_esym.sqrt, exp=_esym.exp, abs=_esym.abs, sin=_esym.sin, cos=_esym.cos,
-    where=_esym.IfThenElse, const=_esym.Real)
+    where=_esym.IfThenElse, const=_esym.Real, vector=lambda components: _esym.Vector(list(components)))
 
 __all__ = ["NUMPY", "SYMBOLIC"]
