@@ -1,0 +1,128 @@
+"""Drag on bodies with an attitude and on the rigid tether, against hand computations; J2 and drag on the
+MMET models with the energy audit."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import quad
+from scipy.spatial.transform import Rotation
+import exudyn as exu
+
+from mmet_mb import Parameters, build, simulate
+from mmet_mb.builders.free_flight import FreeBody, cylinder_inertia_about, free_flight
+from mmet_mb.energy import energy_audit
+from mmet_mb.environment import VALLADO_TABLE_8_4
+from mmet_mb.environment.install import install_environment
+from mmet_mb.simulation import current_states
+
+
+def table_density(h_m: float) -> float:
+    """Vallado (2013) Table 8-4 by band look-up, written out here."""
+    rows = [row for row in VALLADO_TABLE_8_4 if 1e3 * row[0] <= h_m]
+    h0_km, rho0, scale_km = rows[-1]
+    return rho0 * math.exp(-(h_m - 1e3 * h0_km) / (1e3 * scale_km))
+
+
+def connector_forces(scene):
+    """Force each drag connector applies to its body at the current state, N (minus its output)."""
+    mbs = scene.mbs
+    forces = []
+    for k in range(mbs.systemData.NumberOfObjects()):
+        item = mbs.GetObject(k)
+        if item["objectType"] == "ConnectorRigidBodySpringDamper" and item["springForceTorqueUserFunction"]:
+            forces.append(-np.asarray(mbs.GetObjectOutput(k, exu.OutputVariableType.ForceLocal), float))
+    return forces
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_cylinder_drag_follows_its_silhouette(seed):
+    """A free cylinder at a random attitude: the connector's force equals −½ ρ C_D A |v_rel| v_rel with
+    A = 2 r L sin φ + π r² |cos φ| (φ between axis and wind) and ρ from the table, to 1e-9 relative
+    (round-off of the Tait–Bryan round trip)."""
+    p = Parameters()
+    p.environment.drag = True
+    rng = np.random.default_rng(seed)
+    rotation = Rotation.random(random_state=seed).as_matrix()
+    r = np.array([6.9e6, 0.0, 0.0]) + rng.normal(0.0, 1e5, 3)
+    v = np.array([0.0, 7.6e3, 0.0]) + rng.normal(0.0, 500.0, 3)
+    radius, length, mass = 1.0, 2.0, 1000.0
+    body = FreeBody("payload1", mass, "cylinder", r, v, rotation, np.zeros(3),
+                    cylinder_inertia_about(mass, radius, length, [1.0, 0.0, 0.0]), None, radius, length,
+                    np.array([1.0, 0.0, 0.0]))
+    scene = free_flight(p, [body])
+    install_environment(scene)
+    scene.assemble()
+    (force,) = connector_forces(scene)
+    wind = v - np.cross([0.0, 0.0, p.environment.earth_rotation_rad_s], r)
+    cos_phi = abs(rotation[:, 0] @ wind) / np.linalg.norm(wind)
+    area = 2 * radius * length * math.sqrt(1 - cos_phi**2) + math.pi * radius**2 * cos_phi
+    rho = table_density(np.linalg.norm(r) - p.orbit.earth_radius_m)
+    expected = -0.5 * rho * p.environment.drag_coefficient * area * np.linalg.norm(wind) * wind
+    np.testing.assert_allclose(force, expected, rtol=1e-9)
+
+
+def test_rigid_tether_drag_against_the_line_integral():
+    """rigid_mmet at t = 0 on an inclined orbit: the drag connectors' total force (bodies + tether halves)
+    equals the bodies' drag plus the tether's cross-flow drag integrated along both sub-spans with scipy's
+    quad (density and velocity varying continuously along the line), to 1 % (measured 8e-4): the pieces
+    sample the tether at its 7 polyline points per sub-span, so the error is the discretisation's."""
+    p = Parameters()
+    p.environment.drag = True
+    p.orbit.inclination_rad = 0.7
+    p.initial.psi_rad = 0.6          # the tether neither along the wind nor across it
+    scene = build("rigid_mmet", p)
+    scene.assemble()
+    total = sum(connector_forces(scene))
+    states = current_states(scene, 0.0)
+    node = scene.nodes[0].name
+    R = states.rotation[node][0]
+    omega = states.omega_global(node)[0]
+    c = states.position[node][0]
+    v_c = states.velocity[node][0]
+    env, cd = p.environment, p.environment.drag_coefficient
+
+    def wind_at(x):
+        r = c + R @ x
+        return r, v_c + np.cross(omega, R @ x) - np.cross([0.0, 0.0, env.earth_rotation_rad_s], r)
+
+    expected = np.zeros(3)
+    for b in scene.bodies:
+        if b.shape != "cylinder":
+            continue
+        r, w = wind_at(b.local_position)
+        axis = R @ b.axis_local
+        cos_phi = abs(axis @ w) / np.linalg.norm(w)
+        area = 2 * b.radius_m * b.length_m * math.sqrt(1 - cos_phi**2) + math.pi * b.radius_m**2 * cos_phi
+        expected += -0.5 * table_density(np.linalg.norm(r) - p.orbit.earth_radius_m) * cd * area * np.linalg.norm(w) * w
+    d = 2 * p.tether.outer_radius_m
+    r_M, L0 = p.motor.radius_m, p.tether.length_m
+    u = R[:, 0]
+    for sign in (1.0, -1.0):
+        def cross_flow(s, k):
+            r, w = wind_at(sign * s * np.array([1.0, 0.0, 0.0]))
+            w_n = w - (w @ u) * u
+            return -0.5 * table_density(np.linalg.norm(r) - p.orbit.earth_radius_m) * cd * d * np.linalg.norm(w_n) * w_n[k]
+        expected += [quad(cross_flow, r_M, r_M + L0, args=(k,), epsabs=0.0, epsrel=1e-10, limit=200)[0] for k in range(3)]
+    print(f"drag on rigid_mmet at t = 0: pieces {total} N, line integral {expected} N")
+    np.testing.assert_allclose(total, expected, rtol=0.01)
+
+
+@pytest.mark.parametrize("model", ["rigid_mmet", "discrete_flexible"])
+def test_mmet_audit_closes_with_j2_and_drag(model):
+    """J2 and drag on every mass and piece, 0.3 orbits on an inclined orbit: the audit E_kin + E_grav +
+    E_grav_J2 (+ E_elastic + E_dissipated) − W_motor − W_drag stays constant to 1e-9 of E_kin (the rigid
+    audit without the environment closes to 1e-10 of E_kin, README), and the drag work it books is more
+    than 100 times that drift (without W_drag the audit would not close)."""
+    p = Parameters()
+    p.environment.j2 = p.environment.drag = True
+    p.orbit.inclination_rad = 0.7
+    results = simulate(build(model, p), 0.3)
+    audit = energy_audit(results)
+    W_drag = float(results["W_drag"].values[-1])
+    drift = np.abs(audit - audit[0]).max()
+    print(f"{model}: W_drag {W_drag:.4e} J, audit drift {drift:.3e} J, drag_force_max "
+          f"{results['drag_force_max'].values.max():.3e} N, E_grav_J2 {results['E_grav_J2'].values[0]:.4e} J")
+    assert W_drag < 0.0
+    assert drift <= 1e-9 * results["E_kin"].values[0]
+    assert abs(W_drag) > 100 * drift
