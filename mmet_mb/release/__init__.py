@@ -17,7 +17,8 @@ B. *Approach.* The same scene is rebuilt and simulated to exactly t* (the sample
    repeated once to t**.
 C. *Free flight.* Every body becomes its own free body under central gravity
    (:mod:`mmet_mb.builders.free_flight`), started with its position, velocity, orientation and angular
-   velocity at the release, and is simulated for ``after_orbits``.
+   velocity at the release, and is simulated for ``after_orbits``, in the same environment (J2, drag:
+   :mod:`mmet_mb.environment`; the cut tether's mass points fly as points without drag).
 
 ``ReleaseAt(time_s=T)`` skips phase A (T = 0 releases the initial state).
 
@@ -27,7 +28,8 @@ flight's own first sample there, the same state, is dropped so the coordinates s
 increasing). After the release:
 
 * ``R``, ``theta``, ``r_com``, ``v_com``, ``E_kin``, ``E_grav``, ``H`` continue (CoM and totals of all
-  bodies); accumulated ``W_*`` (motor, reel work) and ``E_dissipated`` stay at their release values,
+  bodies); accumulated ``W_*`` (motor, reel work) and ``E_dissipated`` stay at their release values
+  (``W_drag`` goes on accumulating in the free flight),
   powers ``P_*`` and ``E_elastic`` are 0 (no motor, no tether: the strain energy at the cut leaves the
   model, so the energy audit steps by E_elastic there);
 * observables that need the tether (``psi``, ``psi_dot``, ``alpha``, ``gamma``, ``L1``, tensions, …)

@@ -37,6 +37,8 @@ def merge(pre: Results, post: Results, t_release: float, scene: Scene, summary: 
                 after_values = b[name].values[1:]
                 if name == "theta":   # keep the unwrapped branch
                     after_values = after_values + TWO_PI * round((values[-1] - b[name].values[0]) / TWO_PI)
+                elif _hold(name):     # accumulated in both phases (W_drag): the free flight's starts at 0
+                    after_values = after_values + values[-1]
             elif _hold(name):
                 after_values = np.repeat(values[-1:], n_post, axis=0)
             elif _zero(name):

@@ -12,6 +12,7 @@ from typing import Callable
 import numpy as np
 
 from ..builders.free_flight import free_flight
+from ..environment import install_environment
 from ..errors import MmetError, ParameterError
 from ..observables import scalar_observables
 from ..orbit import perifocal_to_eci, spin_angle
@@ -182,6 +183,7 @@ def _free_flight(params: Parameters, pre: Results, scene: Scene, info: dict, aft
     summary.update(info)
     after = _after_span(after_orbits, summary, params.orbit.period_s)
     flight = free_flight(params, release_bodies(scene, states))
+    install_environment(flight)          # the same J2 and drag as before the cut (nothing when off)
     flight.extra_observables.append(two_body_observables(*body_groups(scene), params.orbit.mu))
     watch = _SurfaceWatch([b.name for b in flight.bodies], params.orbit.earth_radius_m, t_release)
     post = simulate(flight, after, max_step_s=after_max_step_s, progress=progress, on_chunk=watch)
