@@ -2,6 +2,7 @@
 
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -9,6 +10,8 @@ import pytest
 from mmet_mb import Parameters, Results, build, simulate
 from mmet_mb.cli import main
 from mmet_mb.results import ResultsFileError
+
+PYPROJECT = Path(__file__).resolve().parent.parent / "pyproject.toml"
 
 
 @pytest.fixture(scope="module")
@@ -25,7 +28,7 @@ def test_netcdf_round_trip(short_run, tmp_path):
         assert np.array_equal(back[name].values, short_run[name].values), name
     assert back.params == short_run.params                 # every parameter travels in the attributes
     assert back.params.tether.length_m == 20e3
-    assert back.ds.attrs["exudyn_version"] == "1.13.6"
+    assert f'"exudyn=={back.ds.attrs["exudyn_version"]}"' in PYPROJECT.read_text()   # the pinned version
     assert list(back.ds["body"].values) == ["motor", "payload1", "payload2"]
     assert [p.name for p in tmp_path.iterdir()] == ["run.nc"]   # no temporary left behind
     frame = back.to_pandas()

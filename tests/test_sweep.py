@@ -275,6 +275,25 @@ def test_cli_sweep_on_a_cluster_and_one_line_errors(sweep_file, cluster, tmp_pat
     assert "--workers" in capsys.readouterr().err
 
 
+def test_ctrl_c_stops_the_local_pool_and_gathers_the_finished_cases(spec, tmp_path, monkeypatch):
+    """Ctrl-C while the local pool runs: its worker processes are ended (they ignore SIGINT themselves),
+    the cases not finished are 'not run' in the summary, and KeyboardInterrupt reaches the caller."""
+    import multiprocessing
+    import mmet_mb.sweep.backends as backends
+    real_row_of = backends._row_of
+
+    def interrupt_after_the_first_case(result, task):
+        real_row_of(result, task)
+        raise KeyboardInterrupt
+    monkeypatch.setattr(backends, "_row_of", interrupt_after_the_first_case)
+    before = set(multiprocessing.active_children())
+    with pytest.raises(KeyboardInterrupt):
+        run_sweep(spec, tmp_path / "stopped", workers=1, progress=False)
+    assert not [p for p in multiprocessing.active_children() if p not in before]   # the pool's worker is gone
+    summary = pd.read_csv(tmp_path / "stopped" / "summary.csv")
+    assert list(summary["status"]) == ["not run"] * len(spec.cases)   # the interrupted row is not kept
+
+
 def test_run_sweep_argument_errors(spec, tmp_path):
     with pytest.raises(ParameterError, match="backend = 'mpi' is unknown"):
         run_sweep(spec, tmp_path, backend="mpi")
