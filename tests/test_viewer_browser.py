@@ -107,6 +107,34 @@ def test_gui_labels_and_plots_present(session):
     assert "Tn = " in page.evaluate("document.body.innerText")
 
 
+_LEGENDS_JS = """() => Array.from(document.querySelectorAll('.uplot')).map(u => ({
+    title: (u.querySelector('.u-title') || {}).textContent || '',
+    labels: Array.from(u.querySelectorAll('.u-legend .u-label')).map(e => e.textContent),
+    values: Array.from(u.querySelectorAll('.u-legend .u-value')).map(e => e.textContent)}))"""
+
+
+def test_every_trace_is_named_with_units_and_hover_reads_values(session):
+    """Issue 17: every data trace of every chart has a legend name with a unit in brackets (the
+    first legend entry is t [s], the last the "now" cursor); pointing at a chart fills the legend
+    with numbers at that time (uPlot shows "--" away from the chart)."""
+    _, browser = session
+    page = browser.page
+    legends = page.evaluate(_LEGENDS_JS)
+    assert legends and all(chart["labels"][0] == "t [s]" and chart["labels"][-1] == "now" for chart in legends)
+    for chart in legends:
+        for label in chart["labels"][1:-1]:
+            assert re.fullmatch(r".+ \[[^\]]+\]", label), (chart["title"], label)
+    axial = next(chart for chart in legends if chart["title"].startswith("Axial displacement"))
+    assert {"P1 [m]", "P2 [m]", "m1 [m]"} <= set(axial["labels"]), axial
+    over = page.locator(".uplot .u-over").first
+    box = over.bounding_box()
+    page.mouse.move(box["x"] + 0.5 * box["width"], box["y"] + 0.5 * box["height"])
+    page.wait_for_timeout(300)
+    values = page.evaluate(_LEGENDS_JS)[0]["values"]
+    assert values and all(re.search(r"\d", v) for v in values[:-1]), values
+    page.mouse.move(5, 5)
+
+
 def test_canvas_shows_earth_and_orbit(session):
     _, browser = session
     stats = canvas_stats(browser.page)

@@ -11,6 +11,7 @@ the analytic Kepler motion from them (mmet_mb.orbit.kepler_state_at).
 from __future__ import annotations
 
 import math
+import re
 import time
 import warnings
 
@@ -629,3 +630,18 @@ def test_fly_to_system_and_back_move_the_camera_target(viewer):
         assert np.array(c.camera.look_at) == pytest.approx(overview, abs=1e-6)
     finally:
         client.close()
+
+
+def test_every_trace_is_named_with_its_unit(viewer):
+    """Issue 17: legend names with the units of docs/model.md §4 (axial displacements in m, e in rad,
+    ec and s in rad/s, V in rad²/s², dV/dt in rad²/s³); a panel shown in milli units says so per trace."""
+    charts = {c.handle.title: [series["label"] for series in c.handle.series] for c in viewer.player.plots.charts}
+    assert charts["Axial displacement [m]"] == (["t [s]", "P1 [m]", "P2 [m]"] + [f"m{i} [m]" for i in range(1, 11)]
+                                                + ["now"])
+    assert charts["Spin rate dψ/dt [mrad/s]"] == ["t [s]", "dψ/dt [mrad/s]", "now"]
+    assert charts["Tether length [m]"] == ["t [s]", "L1 [m]", "L2 [m]", "L_cmd [m]", "now"]
+    # e = 1e-3 sin(2πt/900 s) in the synthetic run: spread 2e-3 rad, shown in milli units
+    (tracking,) = [labels for title, labels in charts.items() if title.startswith("Tracking error")]
+    assert tracking == ["t [s]", "e [mrad]", "ec [mrad/s]", "s [mrad/s]", "now"]
+    (lyapunov,) = [labels for title, labels in charts.items() if title.startswith("Lyapunov")]
+    assert all(re.fullmatch(r"(V|dV/dt) \[(1e-\d+ )?rad²/s[²³]\]", label) for label in lyapunov[1:-1]), lyapunov

@@ -8,6 +8,10 @@ No NaN is ever sent: uPlot's auto-ranging takes NaN for a number and then draws 
 Long runs are thinned to a min/max envelope (:func:`viewer.timeline.decimate_envelope`) so
 a panel update stays a few kB. uPlot's default tick labels keep three decimals, so a panel
 whose ticks would be finer is shown in milli/micro units (ψ̇ ≈ 4e-3 rad/s → mrad/s).
+
+Every trace is named with its unit in the legend ("P1 [m]", "m3 [m]", "ec [mrad/s]"; units
+from docs/model.md §4), and the legend is uPlot's hover read-out: pointing at a chart shows
+each trace's value at that time.
 """
 
 from __future__ import annotations
@@ -20,6 +24,7 @@ import viser
 import viser.uplot
 
 # (title, unit, candidate series); a panel appears only if the run has at least one of them.
+# A panel whose traces differ in unit has unit "" and names each trace's unit in the legend only.
 PANEL_GROUPS: tuple[tuple[str, str, tuple[str, ...]], ...] = (
     ("Spin rate dψ/dt", "rad/s", ("psi_dot",)),
     ("Tether length", "m", ("L1", "L2", "L_cmd")),
@@ -29,6 +34,12 @@ PANEL_GROUPS: tuple[tuple[str, str, tuple[str, ...]], ...] = (
     ("Tracking error e, ec, s", "", ("e", "ec", "s")),
     ("Lyapunov V, dV/dt", "", ("V", "V_dot")),
 )
+# Legend name and SI unit of each series (docs/model.md §4); axial_<point> is named by its point.
+TRACE_NAMES: dict[str, tuple[str, str]] = {
+    "psi_dot": ("dψ/dt", "rad/s"), "L1": ("L1", "m"), "L2": ("L2", "m"), "L_cmd": ("L_cmd", "m"),
+    "tension_max": ("max tension", "N"), "u_ctrl": ("ΔL", "m"), "e": ("e", "rad"), "ec": ("ec", "rad/s"),
+    "s": ("s", "rad/s"), "V": ("V", "rad²/s²"), "V_dot": ("dV/dt", "rad²/s³"),
+}
 PREFIXES = {1.0: "", 1e3: "m", 1e6: "µ", 1e9: "n"}
 PALETTE = ("#1c7ed6", "#e8590c", "#2f9e44", "#ae3ec9", "#f08c00", "#0ca678", "#5c7cfa", "#d6336c",
            "#74b816", "#1098ad", "#7048e8", "#868e96")
@@ -56,10 +67,28 @@ def display_factor(ys: list[np.ndarray]) -> float:
 
 
 def panel_title(title: str, unit: str, factor: float) -> str:
-    prefix = PREFIXES[factor]
-    if unit:
-        return f"{title} [{prefix}{unit}]"
-    return title if factor == 1.0 else f"{title} [×1e-{int(round(np.log10(factor)))}]"
+    """A panel of one unit carries it in its title; a mixed one names units per trace only."""
+    return f"{title} [{scaled_unit(unit, factor)}]" if unit else title
+
+
+def scaled_unit(unit: str, factor: float) -> str:
+    """The unit of values multiplied by ``factor``: a prefix on a plain unit (mrad/s), a power of ten
+    before a unit with exponents (1e-3 rad²/s², where "mrad²" would read as (mrad)²)."""
+    if factor == 1.0:
+        return unit
+    if any(c in unit for c in "²³"):
+        return f"1e-{int(round(np.log10(factor)))} {unit}"
+    return PREFIXES[factor] + unit
+
+
+def trace_label(name: str, factor: float = 1.0) -> str:
+    """Legend name of a series with its (scaled) unit: axial_P1 → "P1 [m]", psi_dot → "dψ/dt [mrad/s]"."""
+    if name.startswith("axial_"):
+        short, unit = name[len("axial_"):], "m"
+    else:
+        short, unit = TRACE_NAMES.get(name, (name, ""))
+    unit = scaled_unit(unit, factor)
+    return f"{short} [{unit}]" if unit else short
 
 
 def panel_layout(available: list[str]) -> list[tuple[str, str, list[str]]]:
@@ -133,7 +162,8 @@ class PlotPanels:
                 title = panel_title(title, unit, factor)
                 series = [viser.uplot.Series(label="t [s]")]
                 for i, name in enumerate(names):
-                    series.append(viser.uplot.Series(label=name, stroke=PALETTE[i % len(PALETTE)], width=1.5))
+                    series.append(viser.uplot.Series(label=trace_label(name, factor), stroke=PALETTE[i % len(PALETTE)],
+                                                     width=1.5))
                 series.append(viser.uplot.Series(label="now", stroke=CURSOR_COLOUR, width=1.5, scale="cursor",
                                                  points={"show": False}))
                 empty = tuple(np.zeros(2) for _ in series)
@@ -142,7 +172,7 @@ class PlotPanels:
                     scales={"x": viser.uplot.Scale(time=False, auto=True), "y": viser.uplot.Scale(auto=True),
                             "cursor": viser.uplot.Scale(auto=False, range=(0.0, 1.0))},
                     axes=(viser.uplot.Axis(), viser.uplot.Axis(size=64)),  # room for "50,030"
-                    legend={"show": len(names) <= 4}, aspect=1.9)
+                    legend={"show": True, "live": True}, aspect=1.9)   # the legend is the hover read-out
                 self.charts.append(_Chart(handle, names, factor))
         self.panel.dock_left()
         self.panel.set_width(360)
