@@ -27,7 +27,7 @@ import pytest
 from viewer.app import ResultsViewer
 from viewer.live import LiveViewer
 from viewer_support import (VIEWPORT, BrowserSession, canvas_stats, capture_viewer_screenshot, chunks_from_dataset,
-                            changed_box, colour_box, colour_fractions, earth_hues, make_results_dataset,
+                            changed_box, chord_offset, colour_box, colour_fractions, earth_hues, make_results_dataset,
                             snapshot_canvas, static_part, write_results_file)
 
 pytestmark = [pytest.mark.browser, pytest.mark.timeout(180)]
@@ -48,6 +48,8 @@ T_READOUT = re.compile(r"\bt = ([\d,]+\.\d) s")
 # axes gizmo in the corner lies outside the motor's tolerance.
 ORBIT_DRAWN, ORBIT_TOL = (231, 205, 71), 60
 MOTOR_DRAWN, MOTOR_TOL = (218, 57, 46), 25
+PAYLOAD_DRAWN = (107, 200, 105)   # PAYLOAD_GREEN (70, 210, 90), lit
+TETHER_DRAWN = (240, 240, 240)    # TETHER_WHITE, unlit
 SALMON_DRAWN = (236, 131, 125)   # the ECI X axis (230, 40, 40) as a thin line, before issue 17
 
 
@@ -218,6 +220,37 @@ def test_fly_to_system_centres_the_motor_and_back(session):
             break
         page.wait_for_timeout(300)
     assert (orbit["x1"] - orbit["x0"]) / orbit["width"] >= 0.40, orbit
+
+
+def test_deformation_exaggeration_grows_the_offset_from_the_rigid_line(session):
+    """Issue 17: in the body-centred view (the tension colours off, so the tether is white), a mass
+    point's pixel offset from the rigid line (motor to payload) grows about in proportion from ×100
+    to ×1000. Truth: the exaggeration is linear in D about the rigid line (viewer.deformation), so
+    the ratio is 10 up to the lines' 2-px width and the bodies' pixel blobs: 7 to 13 is accepted."""
+    viewer, browser = session
+    page = browser.page
+    p = viewer.player
+    lo, hi = viewer.timeline.t_range()
+    p.gui_time.value = lo + 0.5 * (hi - lo)          # the chain bends by metres mid-run (straight at t = 0)
+    p.gui_tension.value = False
+    p.gui_marker.value = False
+    p.gui_view.value = "Body-centred"
+    offsets = {}
+    try:
+        for factor in (100.0, 1000.0):
+            p.gui_deformation.value = factor
+            page.wait_for_timeout(2500)
+            offsets[factor] = chord_offset(page, MOTOR_DRAWN, PAYLOAD_DRAWN, TETHER_DRAWN)
+            assert offsets[factor] is not None and offsets[factor]["count"] > 20, offsets
+        assert offsets[100.0]["offset"] > 3, offsets     # visible at ×100 already
+        assert 7 <= offsets[1000.0]["offset"] / offsets[100.0]["offset"] <= 13, offsets
+    finally:
+        p.gui_deformation.value = 1.0
+        p.gui_view.value = "Earth-centred"
+        p.gui_tension.value = True
+        p.gui_marker.value = True
+        p.gui_time.value = lo
+        page.wait_for_timeout(1500)
 
 
 def test_play_moves_time_readout_and_picture(session, tmp_path):

@@ -645,3 +645,69 @@ def test_every_trace_is_named_with_its_unit(viewer):
     assert tracking == ["t [s]", "e [mrad]", "ec [mrad/s]", "s [mrad/s]", "now"]
     (lyapunov,) = [labels for title, labels in charts.items() if title.startswith("Lyapunov")]
     assert all(re.fullmatch(r"(V|dV/dt) \[(1e-\d+ )?rad²/s[²³]\]", label) for label in lyapunov[1:-1]), lyapunov
+
+
+# --- deformation exaggeration and tension colours (issue 17) --------------------------------------
+
+def _bent_chain(n: int = 5, span_m: float = 50_000.0, bend_m: float = 12.0):
+    """A hub at the origin, a rim 2 m out on +x, n mass points on a sine bend of amplitude bend_m
+    laterally (+y) and a stretch growing along the chain; the payload face at span_m."""
+    from viewer.data import Geometry
+    f = np.arange(1, n + 1) / (n + 1)
+    s = 2.0 + f * (span_m - 2.0) + 3.0 * np.sin(np.pi * f)          # uneven stretch, metres
+    chain = np.column_stack([s, bend_m * np.sin(np.pi * f), np.zeros(n)])
+    tether = np.vstack([[2.0, 0, 0], chain, [span_m, 0, 0]])
+    bodies = np.vstack([[0.0, 0, 0], chain, [span_m + 1.0, 0.2, 0]])  # hub, mass points, payload
+    names = ("motor",) + tuple(f"m{i}" for i in range(1, n + 1)) + ("payload1",)
+    geometry = Geometry(names, ("cylinder",) + ("point",) * n + ("cylinder",), np.zeros(n + 2), np.zeros(n + 2),
+                        np.tile([0.0, 0, 1], (n + 2, 1)), np.ones(n + 2, int), MU, EARTH_RADIUS, PERIOD, "test", "")
+    straight = np.column_stack([2.0 + f * (span_m - 2.0), np.zeros(n), np.zeros(n)])
+    return geometry, bodies, tether, straight
+
+
+def test_deformation_scales_bending_and_uneven_stretch_about_the_rigid_line():
+    """Truth: the chain's own construction. Laid out at first on the straight, evenly spaced line,
+    then bent by y = 12 m sin(πf) with 3 m sin(πf) of extra stretch; drawn ×D, the lateral offsets
+    are D·12 m sin(πf) and the axial offsets from even spacing D·3 m sin(πf); the rim and the
+    payload face (the chord's ends) stay where they are, and ×1 is the true pose."""
+    from viewer.deformation import chain_layout, exaggerate_deformation
+    geometry, bodies, tether, straight = _bent_chain()
+    first_tether = np.vstack([[2.0, 0, 0], straight, [50_000.0, 0, 0]])
+    first_bodies = np.vstack([[0.0, 0, 0], straight, [50_001.0, 0.0, 0]])
+    layout = chain_layout(geometry, first_bodies, first_tether)
+    assert layout is not None and layout.hub == 0
+    same_bodies, same_tether = exaggerate_deformation(layout, bodies, tether, 1.0)
+    assert np.array_equal(same_bodies, bodies) and np.array_equal(same_tether, tether)
+    f = np.arange(1, 6) / 6
+    for factor in (100.0, 1000.0):
+        drawn_bodies, drawn_tether = exaggerate_deformation(layout, bodies, tether, factor)
+        assert drawn_tether[[0, -1]] == pytest.approx(tether[[0, -1]], abs=1e-9)
+        assert drawn_tether[1:-1, 1] == pytest.approx(factor * 12.0 * np.sin(np.pi * f), rel=1e-9)
+        assert drawn_tether[1:-1, 0] - straight[:, 0] == pytest.approx(factor * 3.0 * np.sin(np.pi * f), rel=1e-9)
+        assert drawn_bodies[1:-1] == pytest.approx(drawn_tether[1:-1], rel=1e-12)   # mass points ride along
+        assert drawn_bodies[0] == pytest.approx(bodies[0])                          # the hub stays
+        assert drawn_bodies[-1, 1] == pytest.approx(factor * 0.2, rel=1e-9)          # payload swing, ×D
+
+
+def test_segment_tensions_of_a_uniformly_stretched_tether(viewer):
+    """Truth: the synthetic tether is stretched uniformly by L1 − L0 over L0 = 50 km, so every
+    segment of sub-span 1 carries E·A·(L1 − L0)/L0 with the default E = 113 GPa and
+    A = π (0.005² − 0.0025²) m²; the strength marked is 3 GPa · A = 176.7 kN."""
+    from viewer.tension import axial_name
+    tension = viewer.player.tension
+    assert tension is not None
+    assert [axial_name(n) for n in ("1:rim", "1:m3", "2:payload")] == [None, "axial_m3", "axial_P2"]
+    area = math.pi * (0.005**2 - 0.0025**2)
+    assert tension.strength_N == pytest.approx(3e9 * area, rel=1e-12)
+    t = 0.5 * sum(viewer.timeline.t_range())
+    pose = viewer.timeline.pose_at(t)
+    segments = tension.tensions(pose.tether_offset_m, lambda name: viewer.timeline.value_at(name, t))
+    l1 = viewer.timeline.value_at("L1", t)
+    expected = 113e9 * area * (l1 - 50_000.0) / 50_000.0
+    assert len(segments) == 12
+    # interpolated poses and series between samples: 1e-3 relative
+    assert segments[:6] == pytest.approx(np.full(6, expected), rel=1e-3)
+    assert "176.7 kN" in tension.colour_bar_html()
+    viewer.player.render(t)
+    colours = np.asarray(node(viewer, "/world/mmet/tether").colors)
+    assert colours.shape == (12, 2, 3) and len({tuple(c) for c in colours.reshape(-1, 3)}) > 1

@@ -17,6 +17,8 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from mmet_mb.parameters import Parameters
+
 MU = 6.6742e-11 * 5.975e24          # m^3/s^2, G·M_E with the thesis' constants
 EARTH_RADIUS = 6.371e6              # m
 R_PERIGEE = 6.89e6                  # m
@@ -26,6 +28,9 @@ PERIOD = 2.0 * math.pi * math.sqrt(SEMI_MAJOR**3 / MU)   # ≈ 7952.5 s
 L0 = 50_000.0                       # m, unstretched sub-span
 R_MOTOR, H_MOTOR, M_MOTOR = 2.0, 4.0, 5000.0
 R_PAYLOAD, H_PAYLOAD, M_PAYLOAD = 1.0, 2.0, 1000.0
+
+# The synthetic tether is the default one (E = 113 GPa, radii 5 and 2.5 mm, strength 3 GPa).
+DEFAULT_PARAMETERS_TOML = Parameters().to_toml()
 
 EARTH_BLUE = (40, 90, 200)          # must match viewer.scene colours the pixel test looks for
 ORBIT_YELLOW = (255, 200, 0)
@@ -84,7 +89,8 @@ def make_results_dataset(orbits: float = 0.05, samples_per_orbit: int = 400, pos
     tdist = np.column_stack([np.full_like(t, R_MOTOR)] + [R_MOTOR + f * L1 for f in frac] + [R_MOTOR + L1]
                             + [-np.full_like(t, R_MOTOR)] + [-(R_MOTOR + f * L2) for f in frac] + [-(R_MOTOR + L2)])
     tether_position = hub[:, None, :] + tdist[:, :, None] * u[:, None, :]
-    tether_names = [f"s1_{k}" for k in range(N + 2)] + [f"s2_{k}" for k in range(N + 2)]
+    tether_names = (["1:rim"] + [f"1:m{i}" for i in range(1, N + 1)] + ["1:payload"]
+                    + ["2:rim"] + [f"2:m{i}" for i in range(N + 1, 2 * N + 1)] + ["2:payload"])
     subspan = np.array([1] * (N + 2) + [2] * (N + 2))
 
     k_axial = 113e9 * math.pi * (0.005**2 - 0.0025**2) / L0
@@ -133,7 +139,7 @@ def make_results_dataset(orbits: float = 0.05, samples_per_orbit: int = 400, pos
     coords = {"t": t, "t_pose": t[pose_index], "body": names, "tether_point": tether_names,
               "xyz": ["x", "y", "z"], "wxyz": ["w", "x", "y", "z"]}
     attrs = {"model": "discrete_flexible", "description": "synthetic viewer test run", "mu": MU,
-             "earth_radius_m": EARTH_RADIUS, "orbital_period_s": PERIOD, "parameters_toml": "",
+             "earth_radius_m": EARTH_RADIUS, "orbital_period_s": PERIOD, "parameters_toml": DEFAULT_PARAMETERS_TOML,
              "mmet_mb_version": "test", "exudyn_version": "none", "solver": "analytic", "step_s": 0.0,
              "created_utc": "2000-01-01T00:00:00Z"}
     return xr.Dataset(data, coords=coords, attrs=attrs)
@@ -448,6 +454,46 @@ _CANVAS_DIFF_JS = """
   return {count: n, width: w, height: h, x0: x0, x1: x1, y0: y0, y1: y1};
 }
 """
+
+
+_CHORD_OFFSET_JS = """
+([hubColour, endColour, lineColour, tol]) => {
+  const canvases = Array.from(document.querySelectorAll('canvas'));
+  const gl = canvases.reduce((a, b) => (a.width * a.height >= b.width * b.height ? a : b));
+  const c2 = document.createElement('canvas');
+  c2.width = gl.width; c2.height = gl.height;
+  const ctx = c2.getContext('2d');
+  ctx.drawImage(gl, 0, 0);
+  const w = c2.width, d = ctx.getImageData(0, 0, w, c2.height).data;
+  const near = (i, c) => Math.abs(d[i] - c[0]) <= tol && Math.abs(d[i + 1] - c[1]) <= tol && Math.abs(d[i + 2] - c[2]) <= tol;
+  const hub = [], ends = [], line = [];
+  for (let i = 0; i < d.length; i += 4) {
+    const p = [(i / 4) % w, Math.floor(i / 4 / w)];
+    if (near(i, hubColour)) hub.push(p); else if (near(i, endColour)) ends.push(p); else if (near(i, lineColour)) line.push(p);
+  }
+  if (!hub.length || !ends.length) return null;
+  const mean = (ps) => [ps.reduce((a, p) => a + p[0], 0) / ps.length, ps.reduce((a, p) => a + p[1], 0) / ps.length];
+  const h = mean(hub);
+  const far = ends.reduce((a, p) => ((p[0] - h[0]) ** 2 + (p[1] - h[1]) ** 2 > (a[0] - h[0]) ** 2 + (a[1] - h[1]) ** 2 ? p : a));
+  const e = mean(ends.filter((p) => (p[0] - far[0]) ** 2 + (p[1] - far[1]) ** 2 < 40 * 40));
+  const ux = e[0] - h[0], uy = e[1] - h[1], len = Math.hypot(ux, uy);
+  let offset = 0, n = 0;
+  for (const p of line) {
+    const along = ((p[0] - h[0]) * ux + (p[1] - h[1]) * uy) / (len * len);
+    if (along < 0.15 || along > 0.85) continue;
+    n++;
+    offset = Math.max(offset, Math.abs((p[0] - h[0]) * uy - (p[1] - h[1]) * ux) / len);
+  }
+  return {offset: offset, chord: len, count: n};
+}
+"""
+
+
+def chord_offset(page, hub_colour, end_colour, line_colour, tol: int = 25) -> dict | None:
+    """Largest pixel distance of ``line_colour`` pixels from the screen line through the centroid of
+    the ``hub_colour`` pixels and that of the ``end_colour`` blob farthest from it, over the middle
+    70 % of that chord; with the chord's length in pixels and the pixels counted."""
+    return page.evaluate(_CHORD_OFFSET_JS, [list(hub_colour), list(end_colour), list(line_colour), tol])
 
 
 def snapshot_canvas(page) -> None:

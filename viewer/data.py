@@ -82,6 +82,8 @@ class Geometry:
     model: str
     description: str
     release: Release | None = None   # a release run (mmet_mb.release); None otherwise
+    tether_names: tuple[str, ...] = ()  # names of the tether points ("1:rim", "1:m1", ..., "2:payload")
+    parameters_toml: str = ""        # every parameter of the run (mmet_mb.parameters), "" if unknown
 
     def body_index(self, name: str) -> int | None:
         return self.body_names.index(name) if name in self.body_names else None
@@ -173,6 +175,8 @@ def geometry_from_dataset(ds: xr.Dataset, source: str | Path | None = None) -> G
         model=str(ds.attrs.get("model", "")),
         description=str(ds.attrs.get("description", "")),
         release=release,
+        tether_names=tuple(str(n) for n in np.asarray(ds["tether_point"].values)) if "tether_point" in ds.coords else (),
+        parameters_toml=str(ds.attrs.get("parameters_toml", "")),
     )
 
 

@@ -26,7 +26,9 @@ from .camera import OVERVIEW, SYSTEM, Cameras
 from mmet_mb.orbit import conic_points as osculating_orbit_points, period_of_state as period_from_state
 from .plots import PlotPanels
 from .readout import readout_markdown, release_lines
+from .deformation import chain_layout
 from .scene import SCENE_UNIT_M, MmetScene, ViewSettings
+from .tension import TensionColours
 from .timeline import Pose
 
 log = logging.getLogger(__name__)
@@ -111,6 +113,7 @@ class Player:
         self.settings = settings or default_view_settings(source)
         self.scene = MmetScene(server, self.geometry, self.settings)
         self.plots: PlotPanels | None = None
+        self.tension: TensionColours | None = None
         self.stop_requested = False  # live: the user asked the simulation to stop
 
         self._state = threading.RLock()
@@ -164,6 +167,11 @@ class Player:
                                                    initial_value=self.settings.exaggeration)
             self.gui_body_size = gui.add_slider("Body size ×", min=1.0, max=10000.0, step=1.0,
                                                 initial_value=self.settings.body_size)
+            self.gui_deformation = gui.add_slider("Deformation ×", min=1.0, max=10000.0, step=1.0,
+                                                  initial_value=self.settings.deformation,
+                                                  marks=((1.0, "1"), (1000.0, "1000"), (10000.0, "10⁴")))
+            self.gui_tension = gui.add_checkbox("Colour by tension", initial_value=True)
+            self.gui_tension_bar = gui.add_html("", visible=False)
             self.gui_trail = gui.add_checkbox("CoM trail", initial_value=self.settings.show_trail)
             # Off by default: the X axis runs through perigee, i.e. through the system at t = 0.
             self.gui_axes = gui.add_checkbox("ECI axes", initial_value=self.settings.show_axes)
@@ -179,7 +187,8 @@ class Player:
         self.gui_fly_system.on_click(lambda _: self.fly_to(SYSTEM))
         self.gui_fly_overview.on_click(lambda _: self.fly_to(OVERVIEW))
         for handle in (self.gui_speed, self.gui_loop, self.gui_follow, self.gui_exaggeration, self.gui_body_size,
-                       self.gui_trail, self.gui_axes, self.gui_marker, self.gui_plot_span):
+                       self.gui_trail, self.gui_axes, self.gui_marker, self.gui_plot_span, self.gui_deformation,
+                       self.gui_tension):
             handle.on_update(lambda _: self._set_dirty())
         self._previous_exaggeration = self.settings.exaggeration
 
@@ -258,6 +267,7 @@ class Player:
         s.show_trail = bool(self.gui_trail.value)
         s.show_axes = bool(self.gui_axes.value)
         s.show_marker = bool(self.gui_marker.value)
+        s.deformation = float(self.gui_deformation.value)
 
     def step(self, wall_dt: float) -> bool:
         """Advance playback by ``wall_dt`` seconds of wall time and render; True if a frame was drawn."""
@@ -303,8 +313,15 @@ class Player:
             self.cameras.place_all(self.settings.body_centred)
         if self._period_s is None:
             self._period_s = period_from_state(pose.com_m, pose.com_velocity_m_s, self.geometry.mu)
+        if self.scene.layout is None and pose.tether_offset_m is not None:
+            self._set_up_tether(rng)
+        colours = None
+        if self.tension is not None and self.gui_tension.value and pose.tether_offset_m is not None:
+            colours = self.tension.colours(self.tension.tensions(pose.tether_offset_m,
+                                                                 lambda name: self.source.value_at(name, t)))
+        self.gui_tension_bar.visible = colours is not None
         with self.server.atomic():
-            self.scene.show(pose, self.settings)
+            self.scene.show(pose, self.settings, colours)
             if self._timers["orbit"].due(now, force) and not self.scene.released(t):
                 pts, closed = osculating_orbit_points(pose.com_m, pose.com_velocity_m_s, self.geometry.mu)
                 self.scene.set_orbit(pts, closed)
@@ -329,6 +346,18 @@ class Player:
             self._update_plots(t, rng)
         self._rendered_t = t
         self.frames_rendered += 1
+
+    def _set_up_tether(self, rng: tuple[float, float]) -> None:
+        """The chain layout (from the first pose) and the tension colours, once the run has a tether."""
+        first = self.source.pose_at(rng[0])
+        self.scene.layout = chain_layout(self.geometry, first.body_offset_m, first.tether_offset_m)
+        peak = None
+        if "tension_max" in self.source.names():
+            values = self.source.series_window(["tension_max"], *rng, 4000)[1][0]
+            peak = float(np.nanmax(values)) if np.isfinite(values).any() else None
+        self.tension = TensionColours.from_run(self.geometry, self.geometry.parameters_toml, self.source.names(), peak)
+        if self.tension is not None:
+            self.gui_tension_bar.content = self.tension.colour_bar_html()
 
     def _sync_slider(self, t: float, rng: tuple[float, float]) -> None:
         t0, t1 = rng

@@ -30,6 +30,7 @@ import numpy as np
 import viser
 
 from .data import Geometry
+from .deformation import ChainLayout, exaggerate_deformation
 from .earth import earth_rotation_wxyz, textured_earth
 from .timeline import Pose
 
@@ -40,7 +41,7 @@ ORBIT_YELLOW = (255, 200, 0)
 TRAIL_CYAN = (0, 210, 255)
 MOTOR_RED = (225, 60, 45)
 PAYLOAD_GREEN = (70, 210, 90)
-MASS_POINT_GREY = (235, 235, 235)
+MASS_POINT_BLUE = (150, 200, 255)   # apart from the tether's colours, so the points stand out
 TETHER_WHITE = (240, 240, 240)
 # New orbits after a release (named in the read-out, so a user can tell them apart).
 RELEASE_ORBIT_COLOURS = {"payload1": (255, 150, 40), "payload2": (225, 80, 225), "facility": (190, 190, 190)}
@@ -62,6 +63,7 @@ class ViewSettings:
     show_trail: bool = True
     show_axes: bool = False
     show_marker: bool = True
+    deformation: float = 1.0     # elastic deformation about the rigid line (viewer.deformation)
 
 
 def cylinder_mesh(radius: float, length: float, axis: np.ndarray, segments: int = 24) -> tuple[np.ndarray, np.ndarray]:
@@ -177,7 +179,7 @@ class MmetScene:
             n = len(self.mass_point_index)
             self.mass_points = scene.add_batched_meshes_simple(
                 "/world/mmet/mass_points", verts, faces, batched_wxyzs=np.tile([1.0, 0, 0, 0], (n, 1)),
-                batched_positions=np.zeros((n, 3)), batched_colors=MASS_POINT_GREY,
+                batched_positions=np.zeros((n, 3)), batched_colors=MASS_POINT_BLUE,
                 cast_shadow=False, receive_shadow=False)
         self.tether = None
         self.tether_pairs = None
@@ -186,6 +188,8 @@ class MmetScene:
             self.tether = scene.add_line_segments(
                 "/world/mmet/tether", points=np.zeros((len(self.tether_pairs), 2, 3), np.float32),
                 colors=TETHER_WHITE, thickness=2.0, thickness_units="screen")
+            self._white = np.tile(np.array(TETHER_WHITE, np.uint8), (len(self.tether_pairs), 2, 1))
+            self._plain = True
         self.release = geometry.release
         self.release_orbits: dict[str, viser.SceneNodeHandle] = {}
         self.release_fade_s = RELEASE_FADE_ORBITS * (geometry.orbital_period_s or 8000.0)
@@ -197,6 +201,7 @@ class MmetScene:
                     color=RELEASE_ORBIT_COLOURS.get(orbit.body, (190, 190, 190)), thickness=2.0,
                     thickness_units="screen", segments=1024, visible=False)
         self._body_scale: float | None = None
+        self.layout: ChainLayout | None = None   # set by the player from the run's first pose
 
     def released(self, t: float) -> bool:
         """True once t is past the cut of a release run (at the cut itself the tether still holds)."""
@@ -214,8 +219,9 @@ class MmetScene:
         self.trail.points = np.stack([p[:-1], p[1:]], axis=1)
         self.trail.visible = True
 
-    def show(self, pose: Pose, settings: ViewSettings) -> None:
-        """Place every node for ``pose``. Call inside ``server.atomic()`` for a tear-free frame."""
+    def show(self, pose: Pose, settings: ViewSettings, tether_colours: np.ndarray | None = None) -> None:
+        """Place every node for ``pose`` (``tether_colours``: (S, 2, 3) per-segment colours, or None for
+        plain white). Call inside ``server.atomic()`` for a tear-free frame."""
         released = self.released(pose.t)
         k = release_exaggeration(settings.exaggeration, pose.t, self.release.time_s if self.release else None,
                                  self.release_fade_s)
@@ -227,7 +233,9 @@ class MmetScene:
         self.axes.visible = settings.show_axes and not settings.body_centred
         self.marker.visible = settings.show_marker
         self.mmet.position = com
-        offsets = pose.body_offset_m * (k / SCENE_UNIT_M)
+        body_offset, tether_offset = exaggerate_deformation(
+            self.layout, pose.body_offset_m, None if released else pose.tether_offset_m, settings.deformation)
+        offsets = body_offset * (k / SCENE_UNIT_M)
         body_scale = settings.exaggeration * settings.body_size   # glyph size: not faded after a cut
         for i, handle in self.body_handles.items():
             handle.position = offsets[i]
@@ -242,10 +250,13 @@ class MmetScene:
                 self.mass_points.batched_scales = np.full(len(idx), body_scale)
         if self.tether is not None:
             # Hidden rather than sent: NaN vertices (the cut tether) would break the browser's bounds.
-            has_tether = pose.tether_offset_m is not None and not released
+            has_tether = tether_offset is not None and not released
             if has_tether:
-                pts = (pose.tether_offset_m * (k / SCENE_UNIT_M)).astype(np.float32)
+                pts = (tether_offset * (k / SCENE_UNIT_M)).astype(np.float32)
                 self.tether.points = pts[self.tether_pairs]
+                if tether_colours is not None or not self._plain:   # plain white is sent once
+                    self.tether.colors = tether_colours if tether_colours is not None else self._white
+                self._plain = tether_colours is None
             self.tether.visible = has_tether
         if self.release is not None:
             self.orbit.visible = not released
