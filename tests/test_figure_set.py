@@ -1,4 +1,4 @@
-"""`mmet-mb figures --all` at Tn = 4.01 (issue 6: it must complete in CI), and the comparison figure."""
+"""`mmet-mb figures --all` at Tn = 4.01 (issue 6: it must complete in CI), and the controller figures' input checks."""
 
 import re
 
@@ -28,3 +28,16 @@ def test_figures_all_writes_the_thesis_set_with_an_index(tmp_path, capsys):
     stamps = [p.stat().st_mtime_ns for p in cache]
     assert main(["figures", "--all", "--out", str(out), "--no-progress"]) == 0
     assert [p.stat().st_mtime_ns for p in cache] == stamps
+
+
+def test_controller_figures_name_the_bad_choice_before_drawing(tmp_path):
+    from mmet_mb import ParameterError, Parameters
+    from mmet_mb.control.flc import FuzzyController
+    from mmet_mb.figures import plot_control_surface, plot_membership_functions
+    c = Parameters().control
+    flc = FuzzyController(K_e=c.K_e, K_ec=c.K_ec, K_u=c.K_u)
+    with pytest.raises(ParameterError, match=r"^variable = 'x' is unknown; allowed: e, ec, dL$"):
+        plot_membership_functions(flc, tmp_path / "m.png", "x")
+    with pytest.raises(ParameterError, match=r"^kind = 'bars' is unknown; allowed: surface, pcolormesh$"):
+        plot_control_surface(flc, tmp_path / "s.png", kind="bars")
+    assert not list(tmp_path.iterdir())

@@ -13,6 +13,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from ..control.flc import FuzzyController
+from ..errors import ParameterError
 from ..results import Results
 
 # variable -> (thesis figure, axis label of the physical quantity, gain attribute)
@@ -38,7 +39,7 @@ def plot_membership_functions(flc: FuzzyController, path: str | Path, variable: 
     stands for with the controller's current gain.
     """
     if variable not in _VARIABLES:
-        raise ValueError(f"variable must be one of {sorted(_VARIABLES)}, got {variable!r}")
+        raise ParameterError(f"variable = {variable!r} is unknown; allowed: {', '.join(_VARIABLES)}")
     figure_ref, physical_label, gain_name = _VARIABLES[variable]
     gain = getattr(flc, gain_name)
     # inputs are normalised by multiplying with the gain, the output by dividing
@@ -67,19 +68,19 @@ def plot_control_surface(flc: FuzzyController, path: str | Path, n: int = 51,
 
     ``kind`` is "surface" (3D) or "pcolormesh" (map with contours).
     """
+    if kind not in ("surface", "pcolormesh"):
+        raise ParameterError(f"kind = {kind!r} is unknown; allowed: surface, pcolormesh")
     e, ec, dL = flc.surface(n)
     fig = Figure(figsize=(7.0, 5.0), layout="constrained")
     if kind == "surface":
         ax = fig.add_subplot(projection="3d")
         ax.plot_surface(e, ec, dL, cmap="coolwarm", linewidth=0, antialiased=True)
         ax.set_zlabel("ΔL (m)")
-    elif kind == "pcolormesh":
+    else:
         ax = fig.add_subplot()
         mesh = ax.pcolormesh(e, ec, dL, cmap="coolwarm", shading="auto")
         ax.contour(e, ec, dL, levels=11, colors="k", linewidths=0.5)
         fig.colorbar(mesh, ax=ax, label="ΔL (m)")
-    else:
-        raise ValueError(f"kind must be 'surface' or 'pcolormesh', got {kind!r}")
     ax.set_xlabel("e (rad)")
     ax.set_ylabel("ec (rad/s)")
     ax.set_title("FLC control surface (cf. thesis Fig. 8.10)", fontsize="medium")

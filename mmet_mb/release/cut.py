@@ -6,8 +6,8 @@ import math
 
 import numpy as np
 
-from ..builders.free_flight import FreeBody, cylinder_inertia_about
-from ..gravity import gravity_points
+from ..builders.free_flight import FreeBody
+from ..gravity import cylinder_inertia, gravity_points
 from ..observables import States
 from ..scene import Scene
 
@@ -35,7 +35,7 @@ def release_bodies(scene: Scene, states: States) -> list[FreeBody]:
             gravity_set = (node.gravity_points_local @ R, node.gravity_masses_kg.copy())
             out.append(FreeBody(**common, inertia_local=inertia, gravity_set=gravity_set))
         elif b.shape == "cylinder" and b.mass_kg > 0.0:
-            inertia = cylinder_inertia_about(b.mass_kg, b.radius_m, b.length_m, b.axis_local)
+            inertia = cylinder_inertia(b.mass_kg, b.radius_m, b.length_m, b.axis_local)
             out.append(FreeBody(**common, inertia_local=inertia, gravity_set=gravity_points(b.mass_kg, inertia)))
         else:
             out.append(FreeBody(**common))
