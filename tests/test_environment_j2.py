@@ -91,3 +91,32 @@ def test_against_an_independent_scipy_propagation():
     print(f"J2 position error over Tn = 4.01: {error:.3e} m (J2 moves the mass {shift:.3e} m off Kepler)")
     assert shift > 1e4            # J2 matters here: the comparison is not a Kepler one in disguise
     assert error < 1.0
+
+
+def fitted_rates(results, p):
+    """Straight-line rates (rad/s) of the CoM's osculating Ω and ω, sampled once per orbit."""
+    every = p.solver.samples_per_orbit
+    r, v, t = results["r_com"].values[::every], results["v_com"].values[::every], results.t[::every]
+    elements = [orbit.elements_from_state(ri, vi, p.orbit.mu) for ri, vi in zip(r, v)]
+    return (np.polyfit(t, np.unwrap([el.raan for el in elements]), 1)[0],
+            np.polyfit(t, np.unwrap([el.arg_perigee for el in elements]), 1)[0])
+
+
+def test_mmet_centre_of_mass_precesses_like_a_point():
+    """rigid_mmet over 20 orbits at i = 40°: the J2 part of its CoM's secular Ω and ω rates (the run with
+    J2 minus the same run without, which removes the small precession of the extended spinning body's
+    own quadrupole) matches first-order theory within 2 %, as the point mass does."""
+    p = j2_params(40.0)
+    with_j2 = fitted_rates(simulate(build("rigid_mmet", p), 20.0), p)
+    p_off = j2_params(40.0)
+    p_off.environment.j2 = False
+    without = fitted_rates(simulate(build("rigid_mmet", p_off), 20.0), p_off)
+    o, env = p.orbit, p.environment
+    factor = o.mean_motion * env.j2_coefficient * (env.j2_reference_radius_m / (o.semi_major_axis_m * (1 - o.eccentricity**2))) ** 2
+    cos_i = math.cos(o.inclination_rad)
+    theory = (-1.5 * factor * cos_i, 0.75 * factor * (5 * cos_i**2 - 1))
+    measured = (with_j2[0] - without[0], with_j2[1] - without[1])
+    print(f"rigid_mmet CoM: J2 rates dΩ/dt {measured[0]:.6e} vs {theory[0]:.6e}, dω/dt {measured[1]:.6e} vs "
+          f"{theory[1]:.6e} rad/s (without J2: {without[0]:.3e}, {without[1]:.3e})")
+    assert measured[0] == pytest.approx(theory[0], rel=0.02)
+    assert measured[1] == pytest.approx(theory[1], rel=0.02)
