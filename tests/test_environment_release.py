@@ -1,6 +1,7 @@
 """The free flight after a release flies in the same environment, and the drag work carries on."""
 
 import numpy as np
+import pytest
 
 from mmet_mb import Parameters
 from mmet_mb.energy import energy_audit
@@ -27,3 +28,28 @@ def test_free_flight_keeps_j2_and_drag():
     drift = np.abs(audit - audit[0]).max()
     print(f"W_drag at the cut {W[cut]:.4e} J, at the end {W[-1]:.4e} J, audit drift {drift:.3e} J")
     assert drift <= 1e-9 * results["E_kin"].values[0]
+
+
+def test_environment_release_example():
+    """The example (short: release near the perigee after Tn = 2): with J2 the CoM's osculating argument of
+    perigee at the cut has moved by the first-order secular ω̇ t (Vallado 2013, eq. 9-42) within 25 % (the
+    osculating ω carries short-period J2 terms of ~0.1° here); without J2 it stays at 0 within 0.05°
+    (the spinning body's own quadrupole)."""
+    import importlib.util
+    import math
+    from pathlib import Path
+    path = Path(__file__).resolve().parent.parent / "examples" / "environment_release.py"
+    spec = importlib.util.spec_from_file_location("environment_release", path)
+    example = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(example)
+    table = example.main(2.0)
+    t_orbits = table["release time [orbits]"][1]
+    p = Parameters()
+    p.orbit.inclination_rad = math.radians(30.0)
+    o, env = p.orbit, p.environment
+    factor = o.mean_motion * env.j2_coefficient * (env.j2_reference_radius_m / (o.semi_major_axis_m * (1 - o.eccentricity**2))) ** 2
+    expected_deg = math.degrees(0.75 * factor * (5 * math.cos(o.inclination_rad) ** 2 - 1) * t_orbits * o.period_s)
+    plain_deg, moved_deg = table["CoM argument of perigee at the cut [deg]"]
+    assert abs(plain_deg) < 0.05
+    assert moved_deg == pytest.approx(expected_deg, rel=0.25)
+    assert table["drag work until the cut [MJ]"][1] < 0.0

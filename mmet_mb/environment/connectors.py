@@ -28,12 +28,38 @@ _MINUS_FORCE_NO_TORQUE = _esym.Matrix([[-1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0,
 
 
 def rotate_xyz(angles, u, ops=SYMBOLIC):
-    """R u with R = R_x(a) R_y(b) R_z(c) (intrinsic X-Y-Z Tait–Bryan angles (a, b, c)); u a constant 3-vector."""
+    """R u with R = R_x(a) R_y(b) R_z(c) (intrinsic X-Y-Z Tait–Bryan angles (a, b, c)); u a constant 3-vector.
+
+    Terms with a zero component of u are left out of the expression (fewer trigonometric calls: a
+    symbolic tree evaluates every occurrence, see ops).
+    """
     a, b, c = angles[0], angles[1], angles[2]
-    ca, sa, cb, sb, cc, sc = ops.cos(a), ops.sin(a), ops.cos(b), ops.sin(b), ops.cos(c), ops.sin(c)
-    x1, y1, z1 = cc * u[0] - sc * u[1], sc * u[0] + cc * u[1], u[2]          # R_z
-    x2, y2, z2 = cb * x1 + sb * z1, y1, -sb * x1 + cb * z1                   # R_y
-    return x2, ca * y2 - sa * z2, sa * y2 + ca * z2                           # R_x
+
+    def combine(terms):
+        terms = [(coefficient, factor) for coefficient, factor in terms if not _is_zero(coefficient)]
+        if not terms:
+            return 0.0
+        total = _scaled(*terms[0])
+        for coefficient, factor in terms[1:]:
+            total = total + _scaled(coefficient, factor)
+        return total
+    x1 = combine([(u[0], ops.cos(c)), (-u[1], ops.sin(c))])                  # R_z
+    y1 = combine([(u[0], ops.sin(c)), (u[1], ops.cos(c))])
+    z1 = u[2]
+    x2 = combine([(x1, ops.cos(b)), (z1, ops.sin(b))])                       # R_y
+    z2 = combine([(x1, -1.0 * ops.sin(b)), (z1, ops.cos(b))])
+    return x2, combine([(y1, ops.cos(a)), (z2, -1.0 * ops.sin(a))]), combine([(y1, ops.sin(a)), (z2, ops.cos(a))])
+
+
+def _is_zero(value) -> bool:
+    return isinstance(value, (int, float)) and value == 0.0
+
+
+def _scaled(coefficient, factor):
+    """coefficient · factor, without the multiplication when the coefficient is the number 1."""
+    if isinstance(coefficient, (int, float)) and coefficient == 1.0:
+        return factor
+    return coefficient * factor
 
 
 def add_position_force(scene, body: int, local_position, force_law, keep: list) -> int:

@@ -33,7 +33,7 @@ def relative_wind(position, velocity, earth_rotation_rad_s: float):
 
 
 def _norm(v, ops):
-    return ops.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+    return ops.sqrt(ops.square(v[0]) + ops.square(v[1]) + ops.square(v[2]))
 
 
 def mean_cylinder_area_m2(radius_m: float, length_m: float) -> float:
@@ -48,9 +48,9 @@ def point_drag(wind, density, drag_coefficient: float, area_m2: float, ops=NUMPY
 
 def cylinder_drag(wind, axis, density, drag_coefficient: float, radius_m: float, length_m: float, ops=NUMPY):
     """Drag on a solid cylinder with unit axis ``axis`` (components), N: silhouette area against the wind."""
-    speed2 = wind[0] * wind[0] + wind[1] * wind[1] + wind[2] * wind[2]
+    speed2 = ops.square(wind[0]) + ops.square(wind[1]) + ops.square(wind[2])
     along = wind[0] * axis[0] + wind[1] * axis[1] + wind[2] * axis[2]      # |v_rel| (â·ŵ)
-    across = ops.sqrt(ops.abs(speed2 - along * along))                   # |v_rel| √(1 − (â·ŵ)²)
+    across = ops.sqrt(ops.abs(speed2 - ops.square(along)))               # |v_rel| √(1 − (â·ŵ)²)
     # A·|v_rel| = 2 r L |v_rel| √(1 − (â·ŵ)²) + π r² |v_rel| |â·ŵ|
     area_speed = 2.0 * radius_m * length_m * across + math.pi * radius_m**2 * ops.abs(along)
     return (-0.5 * drag_coefficient * density * area_speed) * ops.vector(wind)
@@ -62,9 +62,9 @@ def crossflow_drag(wind, direction, density, drag_coefficient: float, diameter_m
 
     With s = v_rel·û: |v_n| = √(|v_rel|² − s²) and v_n = v_rel − s û (s once per use, see ops).
     """
-    speed2 = wind[0] * wind[0] + wind[1] * wind[1] + wind[2] * wind[2]
+    speed2 = ops.square(wind[0]) + ops.square(wind[1]) + ops.square(wind[2])
     along = wind[0] * direction[0] + wind[1] * direction[1] + wind[2] * direction[2]
-    normal_speed = ops.sqrt(ops.abs(speed2 - along * along))
+    normal_speed = ops.sqrt(ops.abs(speed2 - ops.square(along)))
     factor = -0.5 * drag_coefficient * diameter_m * length_m * density * normal_speed
     return factor * (ops.vector(wind) - along * ops.vector(direction))
 

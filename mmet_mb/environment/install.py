@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .atmosphere import exponential_density
+from .atmosphere import density_at_radius, exponential_density
 from .connectors import add_attitude_force, add_position_force
 from .drag import crossflow_drag, cylinder_drag, point_drag, relative_wind
 from .j2 import j2_acceleration, j2_potential_energy
@@ -33,7 +33,8 @@ def piece_drag_force(piece: DragPiece, r, v, rotate, p, ops=NUMPY):
     """
     env = p.environment
     wind = relative_wind(r, v, env.earth_rotation_rad_s)
-    altitude = ops.sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]) - p.orbit.earth_radius_m
+    radius2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2]
+    altitude = ops.sqrt(radius2) - p.orbit.earth_radius_m
     cd = env.drag_coefficient
     parts = []
     if piece.fixed_area_m2 > 0.0:
@@ -45,7 +46,7 @@ def piece_drag_force(piece: DragPiece, r, v, rotate, p, ops=NUMPY):
     total = parts[0]
     for part in parts[1:]:
         total = total + part
-    return exponential_density(altitude, ops) * total
+    return density_at_radius(altitude, radius2, p.orbit.earth_radius_m, ops) * total
 
 
 def install_environment(scene) -> None:

@@ -3,8 +3,9 @@
 * **J2 points.** A point node is its own J2 point. A rigid node uses its gravity points when it has at
   most seven, else the seven-point principal set of its own mass and inertia (mmet_mb.gravity): both
   reproduce mass, centre of mass and inertia, so the J2 force and the J2 part of the gravity-gradient
-  torque are exact to quadrupole order, as the central gravity-gradient torque is; a rigid model's
-  node (33 part points in rigid_mmet) then costs 7 J2 connectors instead of 33.
+  torque are exact to quadrupole order, as the central gravity-gradient torque is. Pairs with a
+  negligible second moment (below ``NEGLIGIBLE_SECOND_MOMENT`` of the largest) join the centre point:
+  rigid_mmet's node (33 part points) costs 3 J2 connectors.
 * **Drag pieces**, each at a point fixed in a node's frame:
   - a cylinder body: its silhouette area against the wind (on a rigid node, from the node's attitude);
   - a point body that stands for a payload or the motor facility (the dumbbell models, point_mass):
@@ -41,12 +42,24 @@ class DragPiece:
         return bool(self.cylinders or self.tether_halves)
 
 
+# A principal pair whose second moment is below this fraction of the largest one is merged into the centre
+# point: its share of the J2 gravity-gradient torque is that fraction of the largest share (1e-9 for
+# rigid_mmet's cylinders against its 100 km tether), and each pair costs two connectors.
+NEGLIGIBLE_SECOND_MOMENT = 1e-6
+
+
 def j2_points(node):
     """(positions (k, 3) in the node frame, masses (k,)) at which a node feels J2."""
     positions, masses = np.asarray(node.gravity_points_local, float), np.asarray(node.gravity_masses_kg, float)
-    if node.kind == "rigid" and len(masses) > 7:
-        return gravity_points(node.mass_kg, node.inertia_local)
-    return positions, masses
+    if node.kind != "rigid" or len(masses) <= 7:
+        return positions, masses
+    positions, masses = gravity_points(node.mass_kg, node.inertia_local)     # the last point is the centre
+    second = masses * np.einsum("ki,ki->k", positions, positions)
+    keep = second >= NEGLIGIBLE_SECOND_MOMENT * second.max()
+    keep[-1] = True
+    masses = masses.copy()
+    masses[-1] += masses[~keep].sum()
+    return positions[keep], masses[keep]
 
 
 def drag_pieces(scene, states0) -> tuple[list[DragPiece], int]:
@@ -92,6 +105,10 @@ def drag_pieces(scene, states0) -> tuple[list[DragPiece], int]:
                 left_out += 1
                 continue
             local_direction = states0.rotation[node.name][0].T @ direction
+            # round-off components (1e-17 for a chain point aligned with the tether) would cost a full
+            # rotation in the symbolic force; they are exactly zero in the built geometry
+            local_direction = np.where(np.abs(local_direction) < 1e-12, 0.0, local_direction)
+            local_direction /= np.linalg.norm(local_direction)
             piece(node.name, end.local_position).tether_halves.append((diameter, 0.5 * length, local_direction))
     return list(by_point.values()), left_out
 
