@@ -8,7 +8,8 @@ fall on steps and no interpolation is needed.
 
 Integration runs in chunks (``solver.chunks_per_orbit``) of whole samples: between chunks the run
 checks for divergence, updates the progress bar, streams to ``on_chunk`` and can stop cleanly. Inside a
-chunk a pre-step function records the system coordinates at each sample and runs the scene's hooks.
+chunk a pre-step function records the system coordinates at each sample and calls
+:meth:`Scene.pre_step` (the clock, then the named hooks).
 """
 
 from __future__ import annotations

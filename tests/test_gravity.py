@@ -38,3 +38,16 @@ def test_gravity_gradient_torque_matches_second_order_formula():
         torque += np.cross(p, -mu * m * r / np.linalg.norm(r) ** 3)
     analytic = 3 * mu / R**3 * np.cross(r_hat, J @ r_hat)
     assert np.allclose(torque, analytic, rtol=1e-6, atol=1e-6 * np.abs(analytic).max())
+
+
+def test_cylinder_inertia_about_a_coordinate_axis_and_a_direction():
+    """Solid cylinder (m = 1000 kg, r = 1 m, h = 2 m): ½ m r² about the axis, m(3r² + h²)/12 across it
+    (textbook values 500 and 583.3 kg m²), exactly diagonal for axis 0; about the direction (1, 1, 0)
+    the same tensor rotated, R diag Rᵀ with R built here taking x to that direction (1e-12 relative)."""
+    m, r, h = 1000.0, 1.0, 2.0
+    axial, transverse = 0.5 * m * r**2, m * (3 * r**2 + h**2) / 12.0
+    assert np.array_equal(cylinder_inertia(m, r, h, axis=0), np.diag([axial, transverse, transverse]))
+    c = s = np.sqrt(0.5)
+    R = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])          # x → (1, 1, 0)/√2
+    expected = R @ np.diag([axial, transverse, transverse]) @ R.T
+    assert np.allclose(cylinder_inertia(m, r, h, axis=[1.0, 1.0, 0.0]), expected, rtol=0, atol=1e-12 * transverse)

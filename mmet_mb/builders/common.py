@@ -23,9 +23,7 @@ def initial_frame(p: Parameters) -> InitialFrame:
     o = p.orbit
     r, v = kepler.state_from_elements(o.semi_major_axis_m, o.eccentricity, o.inclination_rad, o.raan_rad,
                                       o.arg_perigee_rad, o.true_anomaly_rad, o.mu)
-    normal = kepler.perifocal_to_eci(o.inclination_rad, o.raan_rad, o.arg_perigee_rad)[:, 2]
-    radial = r / np.linalg.norm(r)
-    along = np.cross(normal, radial)
+    radial, along, normal = kepler.local_orbit_frame(r, v)
     psi0, alpha0 = p.initial.psi_rad, p.initial.alpha_rad
     x = math.cos(alpha0) * (math.cos(psi0) * radial + math.sin(psi0) * along) + math.sin(alpha0) * normal
     z = normal - (normal @ x) * x

@@ -20,27 +20,15 @@ Realisation, length command and observables: :mod:`mmet_mb.builders.tether`.
 
 from __future__ import annotations
 
-from ..parameters import Parameters
-from ..scene import Scene
-from .tether import Freedoms, build_tethered_mmet
+from .tether import Freedoms
+from .tether.assembly import flexible_builder
 
-
-def discrete_axial(p: Parameters, torque_function=None, length_command=None) -> Scene:
-    """Discretised axial tether (thesis ch. 5): mass points sliding along the arm axis, axial springs."""
-    return build_tethered_mmet("discrete_axial", discrete_axial.__doc__, p,
-                               Freedoms(discrete=True, torsion=False, pendular=False),
-                               torque_function=torque_function, length_command=length_command)
-
-
-def discrete_axial_torsional(p: Parameters, torque_function=None, length_command=None) -> Scene:
-    """Discretised axial-torsional tether (thesis ch. 6): plus each body's twist about the tether axis."""
-    return build_tethered_mmet("discrete_axial_torsional", discrete_axial_torsional.__doc__, p,
-                               Freedoms(discrete=True, torsion=True, pendular=False),
-                               torque_function=torque_function, length_command=length_command)
-
-
-def discrete_flexible(p: Parameters, torque_function=None, length_command=None) -> Scene:
-    """Discretised flexible tether (thesis ch. 7): plus free 3D motion of every mass point, pendular springs."""
-    return build_tethered_mmet("discrete_flexible", discrete_flexible.__doc__, p,
-                               Freedoms(discrete=True, torsion=True, pendular=True),
-                               torque_function=torque_function, length_command=length_command)
+discrete_axial = flexible_builder(
+    "discrete_axial", Freedoms(discrete=True, torsion=False, pendular=False),
+    "Discretised axial tether (thesis ch. 5): mass points sliding along the arm axis, axial springs.")
+discrete_axial_torsional = flexible_builder(
+    "discrete_axial_torsional", Freedoms(discrete=True, torsion=True, pendular=False),
+    "Discretised axial-torsional tether (thesis ch. 6): plus each body's twist about the tether axis.")
+discrete_flexible = flexible_builder(
+    "discrete_flexible", Freedoms(discrete=True, torsion=True, pendular=True),
+    "Discretised flexible tether (thesis ch. 7): plus free 3D motion of every mass point, pendular springs.")

@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..gravity import cylinder_inertia, gravity_points
+from ..gravity import gravity_points
 from ..parameters import Parameters
 from ..scene import BodyRecord, InitialFrame, Scene
 from .common import add_point_node, add_rigid_node, new_scene
@@ -56,11 +56,6 @@ class FreeBody:
     @property
     def rigid(self) -> bool:
         return self.inertia_local is not None
-
-
-def cylinder_inertia_about(mass_kg: float, radius_m: float, length_m: float, axis) -> np.ndarray:
-    """The solid-cylinder inertia of :func:`mmet_mb.gravity.cylinder_inertia` (kept for release.py's import)."""
-    return cylinder_inertia(mass_kg, radius_m, length_m, axis)
 
 
 def free_flight(p: Parameters, bodies: list[FreeBody], model: str = "free_flight") -> Scene:

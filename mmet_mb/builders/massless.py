@@ -17,27 +17,15 @@ How each piece is realised in Exudyn (and why), the length command API and the o
 
 from __future__ import annotations
 
-from ..parameters import Parameters
-from ..scene import Scene
-from .tether import Freedoms, build_tethered_mmet
+from .tether import Freedoms
+from .tether.assembly import flexible_builder
 
-
-def massless_axial(p: Parameters, torque_function=None, length_command=None) -> Scene:
-    """Massless axial sub-spans (thesis §4.2): each payload slides along the rotor's arm axis on EA/L0."""
-    return build_tethered_mmet("massless_axial", massless_axial.__doc__, p,
-                               Freedoms(discrete=False, torsion=False, pendular=False),
-                               torque_function=torque_function, length_command=length_command)
-
-
-def massless_axial_torsional(p: Parameters, torque_function=None, length_command=None) -> Scene:
-    """Massless axial and torsional sub-spans (thesis §4.3): plus twist about the tether axis on G·J/L0."""
-    return build_tethered_mmet("massless_axial_torsional", massless_axial_torsional.__doc__, p,
-                               Freedoms(discrete=False, torsion=True, pendular=False),
-                               torque_function=torque_function, length_command=length_command)
-
-
-def massless_flexible(p: Parameters, torque_function=None, length_command=None) -> Scene:
-    """Massless flexible sub-spans (thesis §4.4): plus in- and out-of-plane swinging on the root clamp."""
-    return build_tethered_mmet("massless_flexible", massless_flexible.__doc__, p,
-                               Freedoms(discrete=False, torsion=True, pendular=True),
-                               torque_function=torque_function, length_command=length_command)
+massless_axial = flexible_builder(
+    "massless_axial", Freedoms(discrete=False, torsion=False, pendular=False),
+    "Massless axial sub-spans (thesis §4.2): each payload slides along the rotor's arm axis on EA/L0.")
+massless_axial_torsional = flexible_builder(
+    "massless_axial_torsional", Freedoms(discrete=False, torsion=True, pendular=False),
+    "Massless axial and torsional sub-spans (thesis §4.3): plus twist about the tether axis on G·J/L0.")
+massless_flexible = flexible_builder(
+    "massless_flexible", Freedoms(discrete=False, torsion=True, pendular=True),
+    "Massless flexible sub-spans (thesis §4.4): plus in- and out-of-plane swinging on the root clamp.")

@@ -26,6 +26,16 @@ from .modes import NUMERICAL_MODE_RAD_S, default_step
 from .observables import StressMonitor, TetherObservables
 
 
+def flexible_builder(model: str, freedoms: Freedoms, description: str):
+    """The builder ``fn(params, torque_function=None, length_command=None) -> Scene`` of one flexible model."""
+    def builder(p: Parameters, torque_function=None, length_command=None) -> Scene:
+        return build_tethered_mmet(model, description, p, freedoms, torque_function=torque_function,
+                                   length_command=length_command)
+    builder.__name__ = builder.__qualname__ = model
+    builder.__doc__ = description
+    return builder
+
+
 def build_tethered_mmet(model: str, description: str, p: Parameters, freedoms: Freedoms, *,
                         torque_function=None, length_command=None) -> Scene:
     """Assemble a flexible MMET: bodies, then connectors, then the motor, then observables."""
