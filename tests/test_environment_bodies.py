@@ -10,7 +10,8 @@ from scipy.spatial.transform import Rotation
 import exudyn as exu
 
 from mmet_mb import Parameters, build, simulate
-from mmet_mb.builders.free_flight import FreeBody, cylinder_inertia_about, free_flight
+from mmet_mb.builders.free_flight import FreeBody, free_flight
+from mmet_mb.gravity import cylinder_inertia
 from mmet_mb.energy import energy_audit
 from mmet_mb.environment import VALLADO_TABLE_8_4
 from mmet_mb.environment.install import install_environment
@@ -48,7 +49,7 @@ def test_cylinder_drag_follows_its_silhouette(seed):
     v = np.array([0.0, 7.6e3, 0.0]) + rng.normal(0.0, 500.0, 3)
     radius, length, mass = 1.0, 2.0, 1000.0
     body = FreeBody("payload1", mass, "cylinder", r, v, rotation, np.zeros(3),
-                    cylinder_inertia_about(mass, radius, length, [1.0, 0.0, 0.0]), None, radius, length,
+                    cylinder_inertia(mass, radius, length, [1.0, 0.0, 0.0]), None, radius, length,
                     np.array([1.0, 0.0, 0.0]))
     scene = free_flight(p, [body])
     install_environment(scene)
