@@ -18,6 +18,7 @@ import numpy as np
 import xarray as xr
 
 from mmet_mb.parameters import Parameters
+from viewer.browser import launch
 
 MU = 6.6742e-11 * 5.975e24          # m^3/s^2, G·M_E with the thesis' constants
 EARTH_RADIUS = 6.371e6              # m
@@ -215,10 +216,6 @@ class DrainingClient:
 
 # --- browser helpers (Playwright driving Debian's /usr/bin/chromium with software WebGL) -------------
 
-CHROMIUM = "/usr/bin/chromium"
-CHROME_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-               "--disable-background-networking", "--disable-component-update", "--disable-sync",
-               "--use-angle=swiftshader", "--enable-unsafe-swiftshader"]
 VIEWPORT = {"width": 1400, "height": 850}   # the window size of issue 17
 
 
@@ -260,8 +257,7 @@ class BrowserSession:
         self.page_errors: list[str] = []
         self._pw = _acquire_playwright()
         try:
-            self.context = self._pw.chromium.launch_persistent_context(
-                str(profile_dir), executable_path=CHROMIUM, headless=True, args=CHROME_ARGS, viewport=viewport or VIEWPORT)
+            self.context = launch(self._pw, profile_dir, viewport or VIEWPORT)
         except BaseException:
             _release_playwright()
             raise

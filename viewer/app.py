@@ -24,7 +24,8 @@ class ResultsViewer:
     """A running viewer of one results file or Dataset; :meth:`close` stops it."""
 
     def __init__(self, results: Any, *, host: str = DEFAULT_HOST, port: int = DEFAULT_PORT, fps: float = 30.0,
-                 speed: float | None = None, start: bool = True, source_name: str | None = None):
+                 speed: float | None = None, start: bool = True, source_name: str | None = None,
+                 plots: bool = True):
         label = source_name or (str(results) if isinstance(results, (str, Path)) else None)
         ds = as_dataset(results, label)
         geometry = geometry_from_dataset(ds, label)   # validate before opening a port
@@ -32,7 +33,7 @@ class ResultsViewer:
         self.timeline = Timeline(geometry, series, poses)
         self.server = make_server(host, port)
         try:
-            self.player = Player(self.server, self.timeline, fps=fps, speed=speed)
+            self.player = Player(self.server, self.timeline, fps=fps, speed=speed, show_plots=plots)
             self.player.render(self.player.t)
         except BaseException:
             self.server.stop()

@@ -102,7 +102,7 @@ class Player(Controls):
     """Scene, GUI and render loop over one :class:`Source` on a running viser server."""
 
     def __init__(self, server: viser.ViserServer, source: Source, *, fps: float = 30.0, live: bool = False,
-                 speed: float | None = None, settings: ViewSettings | None = None):
+                 speed: float | None = None, settings: ViewSettings | None = None, show_plots: bool = True):
         self.server = server
         self.source = source
         self.geometry = source.geometry
@@ -111,6 +111,7 @@ class Player(Controls):
         self.settings = settings or default_view_settings(source)
         self.scene = MmetScene(server, self.geometry, self.settings)
         self.plots: PlotPanels | None = None
+        self.show_plots = show_plots   # False: no plot panel (a recording draws the 3D view only)
         self.tension: TensionColours | None = None
         self.stop_requested = False  # live: the user asked the simulation to stop
 
@@ -247,7 +248,7 @@ class Player(Controls):
                 values["R"] = float(np.linalg.norm(pose.com_m))
             extra = release_lines(self.geometry.release, t, self._period_s) if self.geometry.release else ()
             self.gui_readout.content = readout_markdown(t, self._period_s, values, extra)
-        if self._timers["plots"].due(now, force or self.plots is None):
+        if self.show_plots and self._timers["plots"].due(now, force or self.plots is None):
             self._update_plots(t, rng)
         self._rendered_t = t
         self.frames_rendered += 1
