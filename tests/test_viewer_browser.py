@@ -22,6 +22,7 @@ import shutil
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from viewer.app import ResultsViewer
@@ -334,3 +335,22 @@ def test_release_run_draws_the_new_orbits_after_the_cut(tmp_path):
     finally:
         browser.close()
         viewer.close()
+
+
+def test_record_writes_the_requested_frames_and_they_differ(tmp_path):
+    """Issue 17: ``mmet-mb view run.nc --record clip.mp4 --fps 6 --duration 2`` writes 12 frames
+    (6 fps × 2 s), drawn by the browser client: the first and last differ (the system has moved a
+    third of an orbit and the Earth turned), and the frames are not blank."""
+    imageio = pytest.importorskip("imageio.v2")
+    pytest.importorskip("imageio_ffmpeg")
+    from mmet_mb.cli import main
+    path = write_results_file(tmp_path / "run.nc", orbits=0.3)
+    clip = tmp_path / "clip.mp4"
+    assert main(["view", str(path), "--record", str(clip), "--fps", "6", "--duration", "2"]) == 0
+    with imageio.get_reader(clip) as reader:
+        frames = [np.asarray(frame, float) for frame in reader]
+    assert len(frames) == 12
+    assert frames[0].shape == (720, 1280, 3)
+    assert all(frame.max() > 100 for frame in frames)                     # the lit Earth, not black
+    changed = np.abs(frames[-1] - frames[0]).max(axis=2) > 40
+    assert changed.mean() > 1e-3, changed.mean()                           # thousands of pixels moved

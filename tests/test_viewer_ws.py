@@ -711,3 +711,15 @@ def test_segment_tensions_of_a_uniformly_stretched_tether(viewer):
     viewer.player.render(t)
     colours = np.asarray(node(viewer, "/world/mmet/tether").colors)
     assert colours.shape == (12, 2, 3) and len({tuple(c) for c in colours.reshape(-1, 3)}) > 1
+
+
+def test_record_options_are_checked_before_any_work():
+    """``--record`` options out of range are one-line errors naming the option and its range."""
+    from mmet_mb.errors import ParameterError
+    from viewer.record import check_record_options
+    assert check_record_options(30.0, 20.0, 1280, 720) == 600
+    for args, name in (((0.0, 20.0, 1280, 720), "--fps"), ((30.0, -1.0, 1280, 720), "--duration"),
+                       ((30.0, 20.0, 1000, 720), "width"), ((0.1, 1.0, 1280, 720), "frames")):
+        with pytest.raises(ParameterError, match=name) as info:
+            check_record_options(*args)
+        assert "\n" not in str(info.value)
