@@ -133,6 +133,10 @@ def cmd_figures(args) -> int:
 
 
 def cmd_view(args) -> int:
+    if args.record:
+        from viewer.record import record
+        print(record(args.results, args.record, fps=args.fps, duration_s=args.duration))
+        return 0
     from viewer.app import main_view
     return main_view(args.results, host=args.host, port=args.port) or 0
 
@@ -230,6 +234,9 @@ def build_parser() -> argparse.ArgumentParser:
     view = sub.add_parser("view", help="browser viewer of a results file")
     view.add_argument("results")
     server_options(view)
+    view.add_argument("--record", metavar="CLIP.mp4", help="write a video of the playback instead of serving")
+    view.add_argument("--fps", type=float, default=30.0, help="frames per second of --record (default 30)")
+    view.add_argument("--duration", type=float, default=20.0, help="length of --record in s (default 20)")
     view.set_defaults(func=cmd_view)
 
     live = sub.add_parser("live", help="simulate while streaming to the browser")
