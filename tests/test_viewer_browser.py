@@ -337,16 +337,23 @@ def test_release_run_draws_the_new_orbits_after_the_cut(tmp_path):
         viewer.close()
 
 
+@pytest.mark.timeout(360)
 def test_record_writes_the_requested_frames_and_they_differ(tmp_path):
     """Issue 17: ``mmet-mb view run.nc --record clip.mp4 --fps 6 --duration 2`` writes 12 frames
     (6 fps × 2 s), drawn by the browser client: the first and last differ (the system has moved a
     third of an orbit and the Earth turned), and the frames are not blank."""
     imageio = pytest.importorskip("imageio.v2")
     pytest.importorskip("imageio_ffmpeg")
-    from mmet_mb.cli import main
+    import subprocess
+    import sys
     path = write_results_file(tmp_path / "run.nc", orbits=0.3)
     clip = tmp_path / "clip.mp4"
-    assert main(["view", str(path), "--record", str(clip), "--fps", "6", "--duration", "2"]) == 0
+    # A process of its own: Playwright's sync API allows one instance per thread, and this module's
+    # page fixture holds one.
+    done = subprocess.run([sys.executable, "-m", "mmet_mb.cli", "view", str(path), "--record", str(clip),
+                           "--fps", "6", "--duration", "2"], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert done.stdout.strip().endswith("clip.mp4")
     with imageio.get_reader(clip) as reader:
         frames = [np.asarray(frame, float) for frame in reader]
     assert len(frames) == 12
