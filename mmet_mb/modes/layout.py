@@ -39,6 +39,7 @@ class ChainLayout:
     mu_m3_s2: float
     mean_motion_rad_s: float
     mean_tidal_rad2_s2: float          # orbit average of μ/R³ = n²/(1 − e²)^{3/2}
+    eccentricity: float
 
     @property
     def points_per_subspan(self) -> int:
@@ -84,4 +85,5 @@ def chain_layout(p: Parameters, model: str = "discrete_flexible") -> ChainLayout
         mu_m3_s2=o.mu,
         mean_motion_rad_s=o.mean_motion,
         mean_tidal_rad2_s2=o.mean_motion**2 / (1.0 - o.eccentricity**2) ** 1.5,
+        eccentricity=o.eccentricity,
     )

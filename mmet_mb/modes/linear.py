@@ -34,7 +34,7 @@ class Equilibrium:
 
     positions_m: np.ndarray    # (N+1,) centres of m_1 … payload, sub-span 1 (sub-span 2 is the mirror image)
     tension_N: np.ndarray      # (N+1,) segment tensions
-    kappa_rad2_s2: float       # the along-tether acceleration per metre, Ω² + ½ μ/R³ (averaged)
+    kappa_rad2_s2: float       # the along-tether acceleration per metre, Ω² + Γ_xx
 
 
 @dataclass(frozen=True)
@@ -51,9 +51,10 @@ class LinearSystem:
     equilibrium: Equilibrium
 
 
-def equilibrium(layout: ChainLayout, spin_rad_s: float, tidal_rad2_s2: float = 0.0) -> Equilibrium:
-    """Static stretch under κ x along the tether (fixed point; the builder's pre-stretch with the tide averaged)."""
-    kappa = spin_rad_s**2 + 0.5 * tidal_rad2_s2
+def equilibrium(layout: ChainLayout, spin_rad_s: float, along_tidal_rad2_s2: float = 0.0) -> Equilibrium:
+    """Static stretch under κ x along the tether, κ = Ω² + Γ_xx (fixed point, as the builder's pre-stretch;
+    Γ_xx = μ/R³ (3cos²ψ − 1) at the tether's angle ψ to the local vertical)."""
+    kappa = spin_rad_s**2 + along_tidal_rad2_s2
     ell, ext, k = layout.segment_length_m, layout.extension_m, layout.axial_stiffness_N_m
     stretch = np.zeros(len(ell))
     for _ in range(100):
@@ -80,10 +81,23 @@ class _Indexer:
         return 6 + 4 * ((subspan - 1) * self.nb + i)
 
 
-def linear_system(layout: ChainLayout, spin_rad_s: float, *, gravity_gradient: bool = True) -> LinearSystem:
-    """M, G, K about the spinning relative equilibrium at inertial spin rate Ω = ``spin_rad_s``."""
-    tidal = layout.mean_tidal_rad2_s2 if gravity_gradient else 0.0
-    eq = equilibrium(layout, spin_rad_s, tidal)
+def mean_tidal_tensor(layout: ChainLayout) -> np.ndarray:
+    """The gravity gradient averaged over the orbit and the tether's angle to the local vertical, 1/s²."""
+    return layout.mean_tidal_rad2_s2 * np.diag([0.5, 0.5, -1.0])
+
+
+def linear_system(layout: ChainLayout, spin_rad_s: float, *, gravity_gradient: bool = True,
+                  tidal_tensor: np.ndarray | None = None) -> LinearSystem:
+    """M, G, K about the spinning relative equilibrium at inertial spin rate Ω = ``spin_rad_s``.
+
+    ``tidal_tensor`` Γ (3×3, 1/s², rotating frame): the gravity-gradient acceleration Γ·r at r; default the
+    average (:func:`mean_tidal_tensor`), zero without ``gravity_gradient``. The tension is the static one
+    under Ω² + Γ_xx along the tether (quasi-static: the axial modes are ≥ 20 times faster than 2ψ̇).
+    """
+    if tidal_tensor is None:
+        tidal_tensor = mean_tidal_tensor(layout) if gravity_gradient else np.zeros((3, 3))
+    Gamma = np.asarray(tidal_tensor, float)
+    eq = equilibrium(layout, spin_rad_s, Gamma[0, 0])
     W = spin_rad_s
     nb = len(layout.masses_kg)
     ix = _Indexer(nb)
@@ -98,7 +112,7 @@ def linear_system(layout: ChainLayout, spin_rad_s: float, *, gravity_gradient: b
         M[first:first + 3, first:first + 3] += m * np.eye(3)
         G[first, first + 1] -= 2 * m * W                      # m·2Ω×q̇ = 2mΩ(−ẏ, ẋ, 0)
         G[first + 1, first] += 2 * m * W
-        K[first:first + 3, first:first + 3] -= m * np.diag([W**2 + 0.5 * tidal, W**2 + 0.5 * tidal, -tidal])
+        K[first:first + 3, first:first + 3] -= m * (np.diag([W**2, W**2, 0.0]) + Gamma)
 
     # rotor: translation, and Euler's equations linearised in the frame that spins with it
     translation(0, layout.rotor_mass_kg)
