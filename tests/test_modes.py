@@ -75,9 +75,9 @@ def test_continuum_string_is_legendre():
     """No tip mass, hub at the axis: ω²/Ω² = j(2j−1) out of plane, j(2j−1) − 1 in plane (Legendre
     P_{2j−1}); the shooting solution within 1e-6."""
     j = np.arange(1, 4)
-    w = string_frequencies(SPIN, 1.0, 0.0, 1000.0, 0.0, "out_of_plane", count=3)
+    w = string_frequencies(SPIN, 1.0, 0.0, 1000.0, 0.0, "out_of_plane", count=3, max_ratio=4.5)
     assert w / SPIN == pytest.approx(np.sqrt(j * (2 * j - 1)), rel=1e-6)
-    w = string_frequencies(SPIN, 1.0, 0.0, 1000.0, 0.0, "in_plane", count=3)
+    w = string_frequencies(SPIN, 1.0, 0.0, 1000.0, 0.0, "in_plane", count=3, max_ratio=6.0)
     assert w / SPIN == pytest.approx(np.sqrt((j + 1) * (2 * j + 1) - 1), rel=1e-6)   # j = 1 (ω = 0) is the spin itself
 
 
@@ -96,6 +96,7 @@ def test_lumped_chain_transverse_modes_match_the_independent_chain(plane):
     assert got[1::2] == pytest.approx(truth, rel=1e-4)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("plane", ["out_of_plane", "in_plane"])
 def test_fine_chain_approaches_the_continuous_string(plane):
     """N = 40, zero gravity, fixed hub, inextensible: the three lowest transverse frequencies against the
@@ -154,7 +155,7 @@ def test_free_vibration_of_the_exudyn_model_matches_the_map():
     scene = build("discrete_flexible", p)
     scene.assemble()
     node = scene.node("payload1")
-    R = scene.prestep_hooks[0].frame.rotation
+    R = scene.initial_frame.rotation
     v = np.array(scene.mbs.GetNodeParameter(node.node, "initialVelocities"), float)
     v[:3] += 0.05 * R[:, 1] + 0.05 * R[:, 2]
     scene.mbs.SetNodeParameter(node.node, "initialVelocities", list(map(float, v)))

@@ -52,7 +52,7 @@ def chain_layout(p: Parameters, model: str = "discrete_flexible") -> ChainLayout
         raise ParameterError(f"model must be one of {', '.join(FLEXIBLE_MODELS)} for the mode map (got {model!r})")
     if p.motor.reaction != "external":
         raise ParameterError("motor.reaction must be 'external' for the mode map (the stator is not modelled)")
-    from ..builders import build         # the scene is the truth about masses and inertias
+    from ..models import build           # the scene is the truth about masses and inertias
 
     scene = build(model, p)
     t = p.tether
