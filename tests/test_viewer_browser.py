@@ -45,12 +45,12 @@ def screenshot_path(tmp: Path) -> Path:
 T_READOUT = re.compile(r"\bt = ([\d,]+\.\d) s")
 # Colours as the page renders them (three.js tone mapping and the lights shift viewer.scene's):
 # ORBIT_YELLOW (255, 200, 0) comes out near (231, 205, 71), its antialiased edge near (174, 154, 54);
-# the lit face of MOTOR_RED (225, 60, 45) near (218, 57, 46). The pure red (236, 28, 36) of the
+# the lit face of the motor (225, 60, 45) (viewer.system_nodes.SYSTEM_STYLE) near (218, 57, 46). The pure red (236, 28, 36) of the
 # axes gizmo in the corner lies outside the motor's tolerance.
 ORBIT_DRAWN, ORBIT_TOL = (231, 205, 71), 60
 MOTOR_DRAWN, MOTOR_TOL = (218, 57, 46), 25
-PAYLOAD_DRAWN = (107, 200, 105)   # PAYLOAD_GREEN (70, 210, 90), lit
-TETHER_DRAWN = (240, 240, 240)    # TETHER_WHITE, unlit
+PAYLOAD_DRAWN = (107, 200, 105)   # the payloads' (70, 210, 90), lit
+TETHER_DRAWN = (240, 240, 240)    # the tether's (240, 240, 240), unlit
 SALMON_DRAWN = (236, 131, 125)   # the ECI X axis (230, 40, 40) as a thin line, before issue 17
 
 
@@ -332,6 +332,35 @@ def test_release_run_draws_the_new_orbits_after_the_cut(tmp_path):
         assert min(after) > 5e-4, after          # 2 px lines through the view: measured 1.6e-3 and up
         assert browser.page_errors == [] and browser.blocked == []
         assert viewer.player.render_errors == 0
+    finally:
+        browser.close()
+        viewer.close()
+
+
+def test_two_run_view_draws_both_systems_and_both_traces(tmp_path):
+    """Issue 17: ``view a.nc b.nc`` draws both systems (the ghost b turned 1 rad ahead: hiding it
+    changes hundreds of pixels away from a's own) and the charts carry both runs' traces."""
+    a = write_results_file(tmp_path / "a.nc", orbits=0.3)
+    b = write_results_file(tmp_path / "b.nc", orbits=0.3, spin_phase_rad=1.0)
+    viewer = ResultsViewer(a, port=0, ghost=b)
+    browser = BrowserSession(tmp_path / "profile")
+    try:
+        browser.open_viewer(viewer.port)
+        page = browser.page
+        page.get_by_role("button", name="Fly to system").click()
+        page.wait_for_timeout(3000)
+        assert colour_box(page, MOTOR_DRAWN, MOTOR_TOL)["count"] > 20          # a's motor
+        snapshot_canvas(page)
+        viewer.player.scene.ghost.frame.visible = False                         # paused: nothing redraws it
+        page.wait_for_timeout(1500)
+        ghost = changed_box(page)
+        viewer.player.scene.ghost.frame.visible = True
+        assert ghost["count"] > 200, ghost                                      # b's tether, bodies, points
+        legends = page.evaluate(_LEGENDS_JS)
+        axial = next(chart for chart in legends if chart["title"].startswith("Axial displacement"))
+        assert "P1 [m]" in axial["labels"] and "b: P1 [m]" in axial["labels"], axial
+        assert all(any(label.startswith("b: ") for label in chart["labels"]) for chart in legends), legends
+        assert browser.page_errors == [] and viewer.player.render_errors == 0
     finally:
         browser.close()
         viewer.close()

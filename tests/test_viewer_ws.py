@@ -723,3 +723,28 @@ def test_record_options_are_checked_before_any_work():
         with pytest.raises(ParameterError, match=name) as info:
             check_record_options(*args)
         assert "\n" not in str(info.value)
+
+
+def test_two_runs_draw_a_ghost_and_plot_both(tmp_path):
+    """``mmet-mb view a.nc b.nc``: b's bodies and tether are drawn under /world/ghost at b's own
+    poses (truth: b's stored positions, exact at its pose samples), and every chart carries b's
+    traces of the series both runs have, named "b: ..." and equal to b's values at a's times."""
+    a = write_results_file(tmp_path / "a.nc", orbits=0.1)
+    b = write_results_file(tmp_path / "b.nc", orbits=0.1, mass_points_per_subspan=3, spin_phase_rad=1.0)
+    with ResultsViewer(a, port=0, start=False, ghost=b) as v:
+        ds_b = make_results_dataset(orbits=0.1, mass_points_per_subspan=3, spin_phase_rad=1.0)
+        k = 7                                                     # a pose sample of b
+        t = float(ds_b["t_pose"].values[k])
+        v.player.render(t)
+        k_exaggeration = v.player.settings.exaggeration
+        com = np.asarray(node(v, "/world/ghost").position) * SCENE_UNIT_M
+        drawn = com + np.asarray(node(v, "/world/ghost/payload1").position) * SCENE_UNIT_M / k_exaggeration
+        assert drawn == pytest.approx(ds_b["body_position"].values[k, 1], abs=1e-3)
+        assert node(v, "/world/ghost/mass_points").batched_positions.shape == (6, 3)
+        assert node(v, "/world/ghost/tether").visible and node(v, "/world/ghost").visible
+        axial = next(c for c in v.player.plots.charts if c.handle.title.startswith("Axial displacement"))
+        labels = [series["label"] for series in axial.handle.series]
+        assert "b: P1 [m]" in labels and "b: m6 [m]" in labels and "b: m7 [m]" not in labels   # b has m1..m6
+        column = labels.index("b: P1 [m]")
+        x, y = np.asarray(axial.handle.data[0]), np.asarray(axial.handle.data[column])
+        assert y == pytest.approx(np.interp(x, ds_b["t"].values, ds_b["axial_P1"].values), abs=1e-6)

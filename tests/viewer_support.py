@@ -54,8 +54,10 @@ def kepler_state(t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 def make_results_dataset(orbits: float = 0.05, samples_per_orbit: int = 400, poses_per_orbit: int = 100,
-                         mass_points_per_subspan: int = 5, controller: bool = False) -> xr.Dataset:
-    """A results Dataset with every schema variable a discrete model has (see module doc)."""
+                         mass_points_per_subspan: int = 5, controller: bool = False,
+                         spin_phase_rad: float = 0.0) -> xr.Dataset:
+    """A results Dataset with every schema variable a discrete model has (see module doc);
+    ``spin_phase_rad`` turns the tether ahead by that angle (a second run to compare)."""
     n_t = max(2, int(round(orbits * samples_per_orbit)) + 1)
     t = np.linspace(0.0, orbits * PERIOD, n_t)
     stride = max(1, samples_per_orbit // poses_per_orbit)
@@ -64,7 +66,7 @@ def make_results_dataset(orbits: float = 0.05, samples_per_orbit: int = 400, pos
     n_mean = 2.0 * math.pi / PERIOD
 
     r_com, v_com, theta = kepler_state(t)
-    psi = 5.0 * n_mean * t
+    psi = 5.0 * n_mean * t + spin_phase_rad
     phi = theta + psi                                           # inertial spin angle
     u = np.stack([np.cos(phi), np.sin(phi), np.zeros_like(t)], -1)
     L1 = L0 + 20.0 + 15.0 * np.sin(2 * math.pi * t / 300.0)

@@ -20,20 +20,28 @@ from .server import DEFAULT_HOST, DEFAULT_PORT, make_server, serve_forever, serv
 from .timeline import Timeline
 
 
+def load_timeline(results: Any, label: str | None = None) -> Timeline:
+    """A :class:`Timeline` of a results file, Dataset or Results, validated (one-line errors)."""
+    label = label or (str(results) if isinstance(results, (str, Path)) else None)
+    ds = as_dataset(results, label)
+    geometry = geometry_from_dataset(ds, label)
+    return Timeline(geometry, *arrays_from_dataset(ds, label))
+
+
 class ResultsViewer:
-    """A running viewer of one results file or Dataset; :meth:`close` stops it."""
+    """A running viewer of one results file or Dataset (and optionally a second one, drawn as a
+    translucent ghost beside it with its traces in the plots); :meth:`close` stops it."""
 
     def __init__(self, results: Any, *, host: str = DEFAULT_HOST, port: int = DEFAULT_PORT, fps: float = 30.0,
                  speed: float | None = None, start: bool = True, source_name: str | None = None,
-                 plots: bool = True):
-        label = source_name or (str(results) if isinstance(results, (str, Path)) else None)
-        ds = as_dataset(results, label)
-        geometry = geometry_from_dataset(ds, label)   # validate before opening a port
-        series, poses = arrays_from_dataset(ds, label)
-        self.timeline = Timeline(geometry, series, poses)
+                 plots: bool = True, ghost: Any = None):
+        self.timeline = load_timeline(results, source_name)   # validate both before opening a port
+        self.ghost = load_timeline(ghost) if ghost is not None else None
+        ghost_label = Path(ghost).stem if isinstance(ghost, (str, Path)) else "b"
         self.server = make_server(host, port)
         try:
-            self.player = Player(self.server, self.timeline, fps=fps, speed=speed, show_plots=plots)
+            self.player = Player(self.server, self.timeline, fps=fps, speed=speed, show_plots=plots,
+                                 ghost=self.ghost, ghost_label=ghost_label)
             self.player.render(self.player.t)
         except BaseException:
             self.server.stop()
@@ -61,14 +69,15 @@ class ResultsViewer:
 
 
 def main_view(path: str | Path, host: str = DEFAULT_HOST, port: int = DEFAULT_PORT,
-              speed: float | None = None) -> int:
-    """Serve the viewer of a results file until Ctrl-C: what ``mmet-mb view FILE`` calls.
+              speed: float | None = None, other: str | Path | None = None) -> int:
+    """Serve the viewer of a results file (and ``other`` as a ghost) until Ctrl-C: what
+    ``mmet-mb view FILE [OTHER]`` calls.
 
     A missing or malformed file raises :class:`viewer.data.ResultsFileNotFoundError` /
     :class:`viewer.data.ResultsFileError` (both ``mmet_mb.results.ResultsFileError``, so
     ``MmetError``) with a one-line message, before any port is opened.
     """
-    viewer = ResultsViewer(path, host=host, port=port, speed=speed)
+    viewer = ResultsViewer(path, host=host, port=port, speed=speed, ghost=other)
     print(f"mmet-mb viewer: {viewer.url}  (Ctrl-C to stop)", flush=True)
     serve_forever(viewer.close)
     return 0

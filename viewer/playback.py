@@ -102,7 +102,8 @@ class Player(Controls):
     """Scene, GUI and render loop over one :class:`Source` on a running viser server."""
 
     def __init__(self, server: viser.ViserServer, source: Source, *, fps: float = 30.0, live: bool = False,
-                 speed: float | None = None, settings: ViewSettings | None = None, show_plots: bool = True):
+                 speed: float | None = None, settings: ViewSettings | None = None, show_plots: bool = True,
+                 ghost: Source | None = None, ghost_label: str = "b"):
         self.server = server
         self.source = source
         self.geometry = source.geometry
@@ -110,6 +111,9 @@ class Player(Controls):
         self.live = live
         self.settings = settings or default_view_settings(source)
         self.scene = MmetScene(server, self.geometry, self.settings)
+        self.ghost, self.ghost_label = ghost, ghost_label   # a second run drawn beside this one
+        if ghost is not None:
+            self.scene.add_ghost(ghost.geometry)
         self.plots: PlotPanels | None = None
         self.show_plots = show_plots   # False: no plot panel (a recording draws the 3D view only)
         self.tension: TensionColours | None = None
@@ -228,7 +232,13 @@ class Player(Controls):
         self.gui_tension_bar.visible = colours is not None
         with self.server.atomic():
             self.scene.show(pose, self.settings, colours)
-            if self._timers["orbit"].due(now, force) and not self.scene.released(t):
+            ghost_pose = self._ghost_pose(t)
+            self.scene.show_ghost(ghost_pose, self.settings)
+            orbit_due = self._timers["orbit"].due(now, force)
+            if ghost_pose is not None and orbit_due:
+                self.scene.set_ghost_orbit(*osculating_orbit_points(ghost_pose.com_m, ghost_pose.com_velocity_m_s,
+                                                                    self.ghost.geometry.mu))
+            if orbit_due and not self.scene.released(t):
                 pts, closed = osculating_orbit_points(pose.com_m, pose.com_velocity_m_s, self.geometry.mu)
                 self.scene.set_orbit(pts, closed)
             if self._timers["trail"].due(now, force):
@@ -252,6 +262,13 @@ class Player(Controls):
             self._update_plots(t, rng)
         self._rendered_t = t
         self.frames_rendered += 1
+
+    def _ghost_pose(self, t: float) -> Pose | None:
+        """The second run's pose at t, or None outside its time range."""
+        if self.ghost is None:
+            return None
+        rng = self.ghost.t_range()
+        return self.ghost.pose_at(t) if rng is not None and rng[0] <= t <= rng[1] else None
 
     def _set_up_tether(self, rng: tuple[float, float]) -> None:
         """The chain layout (from the first pose) and the tension colours, once the run has a tether."""
@@ -279,7 +296,7 @@ class Player(Controls):
             if not names:
                 return
             # Live mode: built when the first chunk shows which series the run has.
-            self.plots = PlotPanels(self.server.gui, self.source, *rng)
+            self.plots = PlotPanels(self.server.gui, self.source, *rng, ghost=self.ghost, ghost_label=self.ghost_label)
         span_orbits = PLOT_SPANS.get(self.gui_plot_span.value)
         t0, t1 = rng
         if span_orbits is not None and self._period_s:

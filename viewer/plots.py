@@ -144,6 +144,7 @@ class _Chart:
     handle: viser.GuiUplotHandle
     names: list[str]
     factor: float   # display = SI value × factor
+    ghost_names: list[str]   # the series also drawn for the second run
 
 
 class PlotPanels:
@@ -152,9 +153,14 @@ class PlotPanels:
     ``source`` is a Timeline-like object; its data over [t0, t1] pick each panel's display unit.
     """
 
-    def __init__(self, gui: viser.GuiApi, source, t0: float, t1: float, max_points: int = 600):
+    def __init__(self, gui: viser.GuiApi, source, t0: float, t1: float, max_points: int = 600, ghost=None,
+                 ghost_label: str = "b"):
+        """``ghost``: a second run; each chart gets its traces of the same series too, dashed and
+        named "<ghost_label>: ...", sampled at this run's times."""
         self.max_points = max_points
+        self.ghost = ghost
         self.charts: list[_Chart] = []
+        ghost_names = set(ghost.names()) if ghost is not None else set()
         self.panel = gui.add_panel()
         with self.panel.add_tab("Plots", viser.Icon.CHART_LINE):
             for title, unit, names in panel_layout(source.names()):
@@ -164,6 +170,10 @@ class PlotPanels:
                 for i, name in enumerate(names):
                     series.append(viser.uplot.Series(label=trace_label(name, factor), stroke=PALETTE[i % len(PALETTE)],
                                                      width=1.5))
+                ghosted = [n for n in names if n in ghost_names]
+                for i, name in enumerate(ghosted):
+                    series.append(viser.uplot.Series(label=f"{ghost_label}: {trace_label(name, factor)}", width=1.5,
+                                                     stroke=PALETTE[names.index(name) % len(PALETTE)], dash=(5.0, 4.0)))
                 series.append(viser.uplot.Series(label="now", stroke=CURSOR_COLOUR, width=1.5, scale="cursor",
                                                  points={"show": False}))
                 empty = tuple(np.zeros(2) for _ in series)
@@ -173,7 +183,7 @@ class PlotPanels:
                             "cursor": viser.uplot.Scale(auto=False, range=(0.0, 1.0))},
                     axes=(viser.uplot.Axis(), viser.uplot.Axis(size=64)),  # room for "50,030"
                     legend={"show": True, "live": True}, aspect=1.9)   # the legend is the hover read-out
-                self.charts.append(_Chart(handle, names, factor))
+                self.charts.append(_Chart(handle, names, factor, ghosted))
         self.panel.dock_left()
         self.panel.set_width(360)
 
@@ -183,6 +193,10 @@ class PlotPanels:
             t, ys = source.series_window(chart.names, t0, t1, self.max_points)
             if len(t) == 0:
                 continue
+            if chart.ghost_names:
+                t_b, ys_b = self.ghost.series_window(chart.ghost_names, t0, t1, 4 * self.max_points)
+                # on this run's times (held at the ends: uPlot takes no NaN)
+                ys = list(ys) + [np.interp(t, t_b, y) if len(t_b) else np.zeros_like(t) for y in ys_b]
             if chart.factor != 1.0:
                 ys = [y * chart.factor for y in ys]
             chart.handle.data = with_cursor(t, ys, t_now)

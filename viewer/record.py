@@ -37,8 +37,9 @@ def check_record_options(fps: float, duration_s: float, width: int, height: int)
 
 
 def record(results: Any, out: str | Path, *, fps: float = 30.0, duration_s: float = 20.0, width: int = 1280,
-           height: int = 720, timeout_s: float = 60.0) -> Path:
-    """Write an MP4 of the whole run with ``round(fps · duration_s)`` frames; returns its path."""
+           height: int = 720, timeout_s: float = 60.0, ghost: Any = None) -> Path:
+    """Write an MP4 of the whole run (with ``ghost``, a second run beside it) with
+    ``round(fps · duration_s)`` frames; returns its path."""
     n_frames = check_record_options(fps, duration_s, width, height)
     out = Path(out)
     if out.suffix.lower() != ".mp4":
@@ -49,7 +50,7 @@ def record(results: Any, out: str | Path, *, fps: float = 30.0, duration_s: floa
     from .app import ResultsViewer
     from .browser import launch
 
-    viewer = ResultsViewer(results, port=0, start=False, plots=False)
+    viewer = ResultsViewer(results, port=0, start=False, plots=False, ghost=ghost)
     # Floating controls over the canvas and no plot panel: the 3D canvas fills the page, so the
     # render has the clip's aspect (get_render draws the WebGL scene only, never the GUI).
     viewer.server.gui.configure_theme(control_layout="floating", dark_mode=False, show_share_button=False)
