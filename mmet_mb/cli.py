@@ -135,10 +135,10 @@ def cmd_figures(args) -> int:
 def cmd_view(args) -> int:
     if args.record:
         from viewer.record import record
-        print(record(args.results, args.record, fps=args.fps, duration_s=args.duration))
+        print(record(args.results, args.record, fps=args.fps, duration_s=args.duration, ghost=args.other))
         return 0
     from viewer.app import main_view
-    return main_view(args.results, host=args.host, port=args.port) or 0
+    return main_view(args.results, host=args.host, port=args.port, other=args.other) or 0
 
 
 def cmd_live(args) -> int:
@@ -233,6 +233,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     view = sub.add_parser("view", help="browser viewer of a results file")
     view.add_argument("results")
+    view.add_argument("other", nargs="?", help="a second results file, drawn as a ghost beside the first")
     server_options(view)
     view.add_argument("--record", metavar="CLIP.mp4", help="write a video of the playback instead of serving")
     view.add_argument("--fps", type=float, default=30.0, help="frames per second of --record (default 30)")
