@@ -18,6 +18,15 @@ def j2_params(inclination_deg: float) -> Parameters:
     return p
 
 
+def first_order_rates(p: Parameters) -> tuple[float, float]:
+    """Ω̇ = −(3/2) n J2 (R/p)² cos i and ω̇ = (3/4) n J2 (R/p)² (5 cos² i − 1), rad/s (Vallado 2013, eqs.
+    9-41, 9-42), of the parameters' orbit."""
+    o, env = p.orbit, p.environment
+    factor = o.mean_motion * env.j2_coefficient * (env.j2_reference_radius_m / (o.semi_major_axis_m * (1 - o.eccentricity**2))) ** 2
+    cos_i = math.cos(o.inclination_rad)
+    return -1.5 * factor * cos_i, 0.75 * factor * (5 * cos_i**2 - 1)
+
+
 def test_off_adds_no_items():
     """Off means off: with j2 and drag false the point-mass scene has exactly the items it always had."""
     p = Parameters()
@@ -39,17 +48,8 @@ def test_secular_node_and_perigee_rates(inclination_deg):
     rates are first order in J2 with mean elements; osculating vs mean a, e differ by O(J2) ≈ 1e-3."""
     p = j2_params(inclination_deg)
     results = simulate(build("point_mass", p), 20.0)
-    o, env = p.orbit, p.environment
-    every = p.solver.samples_per_orbit
-    r, v, t = results["r_com"].values[::every], results["v_com"].values[::every], results.t[::every]
-    elements = [orbit.elements_from_state(ri, vi, o.mu) for ri, vi in zip(r, v)]
-    raan = np.unwrap([el.raan for el in elements])
-    argp = np.unwrap([el.arg_perigee for el in elements])
-    raan_rate, argp_rate = np.polyfit(t, raan, 1)[0], np.polyfit(t, argp, 1)[0]
-    n, p_semi = o.mean_motion, o.semi_major_axis_m * (1 - o.eccentricity**2)
-    factor = n * env.j2_coefficient * (env.j2_reference_radius_m / p_semi) ** 2
-    cos_i = math.cos(o.inclination_rad)
-    raan_theory, argp_theory = -1.5 * factor * cos_i, 0.75 * factor * (5 * cos_i**2 - 1)
+    raan_rate, argp_rate = fitted_rates(results, p)
+    raan_theory, argp_theory = first_order_rates(p)
     print(f"i = {inclination_deg}°: dΩ/dt {raan_rate:.6e} vs {raan_theory:.6e} rad/s; "
           f"dω/dt {argp_rate:.6e} vs {argp_theory:.6e} rad/s")
     assert raan_rate == pytest.approx(raan_theory, rel=0.02)
@@ -111,10 +111,7 @@ def test_mmet_centre_of_mass_precesses_like_a_point():
     p_off = j2_params(40.0)
     p_off.environment.j2 = False
     without = fitted_rates(simulate(build("rigid_mmet", p_off), 20.0), p_off)
-    o, env = p.orbit, p.environment
-    factor = o.mean_motion * env.j2_coefficient * (env.j2_reference_radius_m / (o.semi_major_axis_m * (1 - o.eccentricity**2))) ** 2
-    cos_i = math.cos(o.inclination_rad)
-    theory = (-1.5 * factor * cos_i, 0.75 * factor * (5 * cos_i**2 - 1))
+    theory = first_order_rates(p)
     measured = (with_j2[0] - without[0], with_j2[1] - without[1])
     print(f"rigid_mmet CoM: J2 rates dΩ/dt {measured[0]:.6e} vs {theory[0]:.6e}, dω/dt {measured[1]:.6e} vs "
           f"{theory[1]:.6e} rad/s (without J2: {without[0]:.3e}, {without[1]:.3e})")
