@@ -3,7 +3,10 @@
 ``install_environment(scene)`` does nothing at all when both ``environment.j2`` and ``environment.drag``
 are off (no item, no observable: results stay bit-identical). Otherwise it adds, after the builder:
 
-* J2: one symbolic Cartesian connector per J2 point of every node (:mod:`.pieces`, :mod:`.connectors`);
+* J2: one symbolic Cartesian connector per J2 point of every node (:mod:`.pieces`, :mod:`.connectors`).
+  Where the builder's native point-mass connector pulls the same mass at the same point, that one is
+  switched off (``activeConnector``) and the symbolic connector applies the point-mass field and J2
+  together (one item instead of two; the point-mass part is the same formula, to round-off);
 * drag: one symbolic connector per drag piece (a rigid connector when the piece needs the attitude);
 * observables: ``E_grav_J2`` (J2 potential energy, J, an energy-audit term), ``P_drag`` (W),
   ``drag_force_max`` (largest drag force on one piece, N) and ``density_com`` (ρ at the centre of mass,
@@ -15,12 +18,14 @@ with numpy (:mod:`.ops`).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .atmosphere import density_at_radius, exponential_density
 from .connectors import add_attitude_force, add_position_force
 from .drag import crossflow_drag, cylinder_drag, point_drag, relative_wind
-from .j2 import j2_acceleration, j2_potential_energy
+from .j2 import gravity_with_j2_acceleration, j2_acceleration, j2_potential_energy
 from .ops import NUMPY, SYMBOLIC
 from .pieces import DragPiece, drag_pieces, j2_points
 
@@ -49,6 +54,32 @@ def piece_drag_force(piece: DragPiece, r, v, rotate, p, ops=NUMPY):
     return density_at_radius(altitude, radius2, p.orbit.earth_radius_m, ops) * total
 
 
+def _point_key(body: int, position) -> tuple:
+    return (int(body), tuple(np.round(np.asarray(position, float), 9)))
+
+
+def _native_gravity(scene) -> dict:
+    """The builder's active ``ObjectConnectorGravity`` items by (body, local position): [(item, mass)]."""
+    mbs, found = scene.mbs, {}
+    for item in range(mbs.systemData.NumberOfObjects()):
+        data = mbs.GetObject(item)
+        if data["objectType"] != "ConnectorGravity" or not data["activeConnector"]:
+            continue
+        marker = mbs.GetMarker(data["markerNumbers"][1])
+        if marker["markerType"] == "BodyPosition":
+            key = _point_key(marker["bodyNumber"], marker["localPosition"])
+        elif marker["markerType"] == "NodePosition":
+            node = int(marker["nodeNumber"])
+            body = next((n.body for n in scene.nodes if int(n.node) == node), None)
+            if body is None:
+                continue
+            key = _point_key(body, np.zeros(3))
+        else:
+            continue
+        found.setdefault(key, []).append((item, float(data["mass0"]) * float(data["mass1"])))
+    return found
+
+
 def install_environment(scene) -> None:
     """Add J2 and drag to ``scene`` as its parameters ask (nothing when both are off)."""
     p = scene.params
@@ -59,13 +90,22 @@ def install_environment(scene) -> None:
     record = dict(j2_sets=[], drag_pieces=[], symbolic_functions=keep)
     if env.j2:
         mu, j2, radius = p.orbit.mu, env.j2_coefficient, env.j2_reference_radius_m
+        natives = _native_gravity(scene)
         for node in scene.nodes:
             positions, masses = j2_points(node)
             record["j2_sets"].append((node.name, positions, masses))
             for position, mass in zip(positions, masses):
-                def j2_force(r, v, m=float(mass)):
-                    return m * j2_acceleration(r[0], r[1], r[2], mu, j2, radius, SYMBOLIC)
-                add_position_force(scene, node.body, position, j2_force, keep)
+                items = natives.get(_point_key(node.body, position), [])
+                if items and math.isclose(sum(m for _, m in items), mass, rel_tol=1e-12):
+                    # the same mass at the same point: one symbolic connector for the point-mass field and J2
+                    for item, _ in items:
+                        scene.mbs.SetObjectParameter(item, "activeConnector", False)
+                    law = gravity_with_j2_acceleration
+                else:
+                    law = j2_acceleration
+                def force(r, v, m=float(mass), law=law):
+                    return m * law(r[0], r[1], r[2], mu, j2, radius, SYMBOLIC)
+                add_position_force(scene, node.body, position, force, keep)
     if env.drag:
         from ..simulation import current_states
         pieces, left_out = drag_pieces(scene, current_states(scene, 0.0))

@@ -31,6 +31,19 @@ def j2_acceleration(x, y, z, mu: float, j2: float, radius_m: float, ops=NUMPY):
     return k * ops.vector((x * (1.0 - zz), y * (1.0 - zz), z * (3.0 - zz)))
 
 
+def gravity_with_j2_acceleration(x, y, z, mu: float, j2: float, radius_m: float, ops=NUMPY):
+    """Point-mass field plus J2, −μ r/r³ + a_J2, as an ``ops.vector``, m/s²: one expression for both, so
+    a mass whose native point-mass connector is switched off costs one connector, not two.
+
+        a = −μ/r³ · (x (1 + g (1 − 5z²/r²)), y (1 + g (1 − 5z²/r²)), z (1 + g (3 − 5z²/r²))),  g = (3/2) J2 R²/r²
+    """
+    r2 = x * x + y * y + z * z
+    g = 1.5 * j2 * radius_m * radius_m / r2
+    zz = 5.0 * z * z / r2
+    return (-mu * ops.pow(r2, -1.5)) * ops.vector((x * (1.0 + g * (1.0 - zz)), y * (1.0 + g * (1.0 - zz)),
+                                                   z * (1.0 + g * (3.0 - zz))))
+
+
 def j2_potential_energy(x, y, z, mass_kg, mu: float, j2: float, radius_m: float, ops=NUMPY):
     """J2 part of the potential energy of a mass at (x, y, z): m μ J2 R² (3 z² − r²)/(2 r⁵), J."""
     r2 = x * x + y * y + z * z
@@ -38,4 +51,4 @@ def j2_potential_energy(x, y, z, mass_kg, mu: float, j2: float, radius_m: float,
     return mass_kg * mu * j2 * radius_m * radius_m * (3.0 * z * z - r2) / (2.0 * r2 * r2 * r)
 
 
-__all__ = ["j2_acceleration", "j2_potential_energy"]
+__all__ = ["j2_acceleration", "gravity_with_j2_acceleration", "j2_potential_energy"]

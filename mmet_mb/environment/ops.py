@@ -21,11 +21,11 @@ _esym = exu.symbolic
 
 NUMPY = SimpleNamespace(
     name="numpy", sqrt=np.sqrt, exp=np.exp, abs=np.abs, sin=np.sin, cos=np.cos,
-    where=np.where, const=float, square=np.square, vector=lambda components: np.stack(np.broadcast_arrays(*components)))
+    where=np.where, const=float, square=np.square, pow=np.power, vector=lambda components: np.stack(np.broadcast_arrays(*components)))
 
 SYMBOLIC = SimpleNamespace(
     # IfThenElse needs symbolic operands: constants are wrapped with const (esym.Real).
     name="symbolic", sqrt=_esym.sqrt, exp=_esym.exp, abs=_esym.abs, sin=_esym.sin, cos=_esym.cos,
-    where=_esym.IfThenElse, const=_esym.Real, square=lambda x: _esym.pow(x, 2.0), vector=lambda components: _esym.Vector(list(components)))
+    where=_esym.IfThenElse, const=_esym.Real, square=lambda x: _esym.pow(x, 2.0), pow=_esym.pow, vector=lambda components: _esym.Vector(list(components)))
 
 __all__ = ["NUMPY", "SYMBOLIC"]

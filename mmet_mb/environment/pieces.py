@@ -37,6 +37,15 @@ class DragPiece:
     cylinders: list = field(default_factory=list)      # (radius_m, length_m, axis in node frame)
     tether_halves: list = field(default_factory=list)  # (diameter_m, length_m, direction in node frame)
 
+    def add_tether_half(self, diameter_m: float, length_m: float, direction) -> None:
+        """Add half a segment; one parallel to a half already here (either sense: cross-flow drag is even in
+        the direction) only lengthens it, so a chain point's two halves cost one rotation, not two."""
+        for k, (d, length, u) in enumerate(self.tether_halves):
+            if d == diameter_m and abs(abs(float(np.dot(u, direction))) - 1.0) < 1e-12:
+                self.tether_halves[k] = (d, length + length_m, u)
+                return
+        self.tether_halves.append((diameter_m, length_m, np.asarray(direction, float)))
+
     @property
     def needs_attitude(self) -> bool:
         return bool(self.cylinders or self.tether_halves)
@@ -109,7 +118,7 @@ def drag_pieces(scene, states0) -> tuple[list[DragPiece], int]:
             # rotation in the symbolic force; they are exactly zero in the built geometry
             local_direction = np.where(np.abs(local_direction) < 1e-12, 0.0, local_direction)
             local_direction /= np.linalg.norm(local_direction)
-            piece(node.name, end.local_position).tether_halves.append((diameter, 0.5 * length, local_direction))
+            piece(node.name, end.local_position).add_tether_half(diameter, 0.5 * length, local_direction)
     return list(by_point.values()), left_out
 
 
