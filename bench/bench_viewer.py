@@ -13,6 +13,7 @@ desktop figure.
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import sys
 import tempfile
@@ -33,17 +34,20 @@ from viewer_support import (BrowserSession, DrainingClient, chunks_from_dataset,
                             static_part)
 
 
-def render_cost(viewer: ResultsViewer, frames: int = 300) -> float:
-    """Median wall time (s) of one full frame (scene, orbit, trail, follow, read-out and plots due)."""
+def render_cost(viewer: ResultsViewer, frames: int = 300) -> tuple[float, float]:
+    """Median wall time and median CPU time of the rendering thread (s) of one frame (scene, tension
+    colours, orbit, trail, follow, and the read-out and plots when due). On a loaded shared machine
+    the wall time counts other processes' turns; the thread's CPU time is the cost itself."""
     p = viewer.player
     lo, hi = viewer.timeline.t_range()
-    times = []
+    wall, cpu = [], []
     for i in range(frames):
         t = lo + (hi - lo) * i / frames
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.thread_time()
         p.render(t, force=False)
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
+        wall.append(time.perf_counter() - t0)
+        cpu.append(time.thread_time() - c0)
+    return statistics.median(wall), statistics.median(cpu)
 
 
 def sustained_fps(viewer: ResultsViewer, seconds: float, fps: float) -> float:
@@ -145,8 +149,9 @@ def main(seconds: float = 5.0, browser: bool = True, model: str = "rigid_mmet", 
     print("### Server frame rate (discrete_flexible layout: 13 bodies, 14 tether points)\n")
     print("| measurement | result |\n|---|---|")
     with ResultsViewer(path, port=0, start=False) as viewer:
-        cost = render_cost(viewer)
-        print(f"| server cost of one frame, no client | {cost * 1e3:.2f} ms (max {1 / cost:.0f} fps) |")
+        wall, cpu = render_cost(viewer)
+        print(f"| server cost of one frame, no client: CPU / wall (load average {os.getloadavg()[0]:.1f}) | "
+              f"{cpu * 1e3:.2f} ms / {wall * 1e3:.2f} ms |")
         print(f"| sustained, no client, target 30 fps | {sustained_fps(viewer, seconds, 30.0):.1f} fps |")
         print(f"| sustained, no client, unthrottled | {sustained_fps(viewer, seconds, 1000.0):.0f} fps |")
         client = DrainingClient(viewer.port)

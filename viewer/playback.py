@@ -229,7 +229,8 @@ class Player(Controls):
         if self.tension is not None and self.gui_tension.value and pose.tether_offset_m is not None:
             colours = self.tension.colours(self.tension.tensions(pose.tether_offset_m,
                                                                  lambda name: self.source.value_at(name, t)))
-        self.gui_tension_bar.visible = colours is not None
+        if self.gui_tension_bar.visible != (colours is not None):   # a GUI message only on change
+            self.gui_tension_bar.visible = colours is not None
         with self.server.atomic():
             self.scene.show(pose, self.settings, colours)
             ghost_pose = self._ghost_pose(t)

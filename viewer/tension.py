@@ -36,6 +36,8 @@ class TensionColours:
         self.peak_N = peak_N
         self.axial_names = [axial_name(n) for n in tether_names]
         self.cmap = colormaps[COLOUR_MAP]
+        # 256-entry table of the map, already linearised for viser's lines (see srgb_to_linear)
+        self._table = np.round(srgb_to_linear(self.cmap(np.linspace(0.0, 1.0, 256))[:, :3]) * 255).astype(np.uint8)
 
     @classmethod
     def from_run(cls, geometry, parameters_toml: str, names: list[str], peak_N: float | None) -> "TensionColours | None":
@@ -57,14 +59,14 @@ class TensionColours:
 
     def tensions(self, tether_offset_m: np.ndarray, value_at) -> np.ndarray:
         """(S,) segment tensions at one instant; ``value_at(name)`` gives a series' value then."""
-        axial = np.array([0.0 if a is None else (value_at(a) if value_at(a) is not None else np.nan)
-                          for a in self.axial_names])
+        values = [0.0 if a is None else value_at(a) for a in self.axial_names]
+        axial = np.array([np.nan if v is None else v for v in values], float)
         return segment_tensions(tether_offset_m, self.subspan, axial, self.axial_stiffness_N, self.tension_only)
 
     def colours(self, tensions_N: np.ndarray) -> np.ndarray:
         """(S, 2, 3) uint8 vertex colours of the segments (grey where the tension is unknown)."""
         level = np.clip(np.nan_to_num(tensions_N / self.peak_N, nan=0.0), 0.0, 1.0)
-        rgb = np.round(srgb_to_linear(self.cmap(level)[:, :3]) * 255).astype(np.uint8)
+        rgb = self._table[np.round(level * 255).astype(int)]
         rgb[~np.isfinite(tensions_N)] = 160
         return np.repeat(rgb[:, None, :], 2, axis=1)
 
