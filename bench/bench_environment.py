@@ -5,7 +5,7 @@ repeats so a load change on the shared machine does not always hit the same case
 ``simulate`` with the process CPU clock. The ratio of each case to the plain run *of the same repeat*
 is taken, and the median over the repeats quoted (the machine is noisy: medians, not means).
 
-    python bench/bench_environment.py [--repeats 5] [--rigid-orbits 4.01] [--flexible-orbits 0.5]
+    python bench/bench_environment.py [--repeats 5] [--rigid-orbits 4.01] [--flexible-orbits 0.5] [--models ...]
 """
 
 from __future__ import annotations
@@ -40,12 +40,15 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--rigid-orbits", type=float, default=4.01)
     parser.add_argument("--flexible-orbits", type=float, default=0.5)
+    parser.add_argument("--models", nargs="+", default=["rigid_mmet", "discrete_flexible"])
     args = parser.parse_args()
     print(f"machine: {platform.machine()}, {platform.processor() or 'cpu'}, Python {platform.python_version()}, "
           f"Exudyn {exudyn.__version__}; CPU seconds of simulate(), medians of {args.repeats} repeats\n")
     print("| model | Tn | off [s] | J2 / off | drag / off | J2 + drag / off |")
     print("|---|---|---:|---:|---:|---:|")
-    for model, orbits in (("rigid_mmet", args.rigid_orbits), ("discrete_flexible", args.flexible_orbits)):
+    spans = {"rigid_mmet": args.rigid_orbits, "discrete_flexible": args.flexible_orbits}
+    for model in args.models:
+        orbits = spans.get(model, args.flexible_orbits)
         names = list(CASES)
         seconds = {name: [] for name in names}
         for k in range(args.repeats):

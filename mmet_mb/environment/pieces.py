@@ -1,10 +1,10 @@
 """Where the environment acts on a scene: J2 points per node and drag pieces per body and tether segment.
 
-* **J2 points.** A point node is its own J2 point. A rigid node uses its gravity points when it has at
-  most seven, else the seven-point principal set of its own mass and inertia (mmet_mb.gravity): both
+* **J2 points.** A point node is its own J2 point. A rigid node uses its gravity points, or, when they
+  are more than twice as many, the principal set of its own mass and inertia (mmet_mb.gravity): both
   reproduce mass, centre of mass and inertia, so the J2 force and the J2 part of the gravity-gradient
-  torque are exact to quadrupole order, as the central gravity-gradient torque is. Pairs with a
-  negligible second moment (below ``NEGLIGIBLE_SECOND_MOMENT`` of the largest) join the centre point:
+  torque are exact to quadrupole order, as the central gravity-gradient torque is. Principal pairs with
+  a negligible second moment (below ``NEGLIGIBLE_SECOND_MOMENT`` of the largest) join the centre point:
   rigid_mmet's node (33 part points) costs 3 J2 connectors.
 * **Drag pieces**, each at a point fixed in a node's frame:
   - a cylinder body: its silhouette area against the wind (on a rigid node, from the node's attitude);
@@ -58,17 +58,24 @@ NEGLIGIBLE_SECOND_MOMENT = 1e-6
 
 
 def j2_points(node):
-    """(positions (k, 3) in the node frame, masses (k,)) at which a node feels J2."""
+    """(positions (k, 3) in the node frame, masses (k,)) at which a node feels J2.
+
+    The node's own gravity points when there are at most twice as many as in its reduced principal set:
+    at its own gravity points J2 replaces the native point-mass connectors (install.py), which costs
+    about half a connector each; every point of the principal set costs a whole one.
+    """
     positions, masses = np.asarray(node.gravity_points_local, float), np.asarray(node.gravity_masses_kg, float)
-    if node.kind != "rigid" or len(masses) <= 7:
+    if node.kind != "rigid" or len(masses) <= 1:
         return positions, masses
-    positions, masses = gravity_points(node.mass_kg, node.inertia_local)     # the last point is the centre
-    second = masses * np.einsum("ki,ki->k", positions, positions)
+    principal, principal_masses = gravity_points(node.mass_kg, node.inertia_local)   # the last point is the centre
+    second = principal_masses * np.einsum("ki,ki->k", principal, principal)
     keep = second >= NEGLIGIBLE_SECOND_MOMENT * second.max()
     keep[-1] = True
-    masses = masses.copy()
-    masses[-1] += masses[~keep].sum()
-    return positions[keep], masses[keep]
+    if len(masses) <= 2 * int(keep.sum()):
+        return positions, masses
+    principal_masses = principal_masses.copy()
+    principal_masses[-1] += principal_masses[~keep].sum()
+    return principal[keep], principal_masses[keep]
 
 
 def drag_pieces(scene, states0) -> tuple[list[DragPiece], int]:
