@@ -16,5 +16,16 @@ from .models import MODELS, build  # noqa: E402
 from .simulation import simulate  # noqa: E402
 from .results import Results  # noqa: E402
 
-__all__ = ["Parameters", "build", "simulate", "Results", "MODELS", "MmetError", "ParameterError",
+
+
+def __getattr__(name: str):
+    """``mmet_mb.plan(...)`` (mission planning) on first use: the planner sits above release, so an
+    eager import here would load it with every core module (each import of mmet_mb.X runs this file)."""
+    if name == "plan":
+        import importlib
+        return importlib.import_module(".plan", __name__)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+__all__ = ["plan", "Parameters", "build", "simulate", "Results", "MODELS", "MmetError", "ParameterError",
            "SimulationDiverged", "__version__"]

@@ -132,6 +132,27 @@ def cmd_figures(args) -> int:
     return 0
 
 
+def cmd_plan(args) -> int:
+    """``plan``: the spin-up and release that put a payload on the target orbit (mmet_mb.plan)."""
+    from .plan import plan, plan_table
+    out = Path(args.out)
+    _check_output(out)
+    result = plan(args.target or [], model=args.model, params=_parameters(args), torque_Nm=args.torque_Nm,
+                  max_orbits=args.max_orbits, verify=args.verify, after_orbits=args.after_orbits)
+    result.results.save(out)
+    print(plan_table(result))
+    print(f"release run → {out}")
+    if result.verify_results is not None:
+        verify_out = out.with_suffix(".verify.nc")
+        result.verify_results.save(verify_out)
+        print(f"{args.verify} run of the same plan → {verify_out}")
+    if args.figures:
+        from .figures import write_figures
+        for path in write_figures(result.results, args.figures):
+            print(path)
+    return 0 if result.met else 1
+
+
 def cmd_view(args) -> int:
     if args.record:
         from viewer.record import record
@@ -226,6 +247,22 @@ def build_parser() -> argparse.ArgumentParser:
     fig.add_argument("--orbits", type=_orbits, default=4.01, help="Tn of the runs for --all (default 4.01)")
     fig.add_argument("--no-progress", action="store_true", help="no progress bar")
     fig.set_defaults(func=cmd_figures)
+
+    plan = sub.add_parser("plan", help="find the spin-up and release that put a payload on a target orbit")
+    plan.add_argument("--model", default="rigid_mmet", metavar="MODEL",
+                      help="search model, one rigid body with a motor (default rigid_mmet)")
+    plan.add_argument("--target", action="append", metavar="BODY.ELEMENT=VALUE",
+                      help="payload1|payload2 . apogee_km|perigee_km (radii)|period_s|c3_km2_s2|argp_deg, "
+                           "e.g. payload1.apogee_km=12600; up to two")
+    plan.add_argument("--torque-Nm", type=float, metavar="T", help="spin-up torque (default motor.torque_Nm)")
+    plan.add_argument("--max-orbits", type=float, default=10.0, metavar="N", help="longest spin-up, orbits (default 10)")
+    plan.add_argument("--verify", metavar="MODEL", help="re-run the plan on this model and report its miss")
+    plan.add_argument("--after-orbits", type=float, default=1.0, metavar="TN", help="free flight after the cut (default 1)")
+    plan.add_argument("--params", help="parameter file (TOML)")
+    plan.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE", help="override one parameter")
+    plan.add_argument("--out", default="plan.nc", help="results file of the release run (default plan.nc)")
+    plan.add_argument("--figures", metavar="DIR", help="also write the figures into DIR")
+    plan.set_defaults(func=cmd_plan)
 
     def server_options(p):
         p.add_argument("--host", default=VIEWER_HOST, help=f"bind address (default {VIEWER_HOST}: this machine only)")

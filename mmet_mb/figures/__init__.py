@@ -1,5 +1,5 @@
 """Figures as PNGs (matplotlib's Agg canvas, never pyplot): the thesis' figures of a run (:mod:`.thesis`),
-the controllers' (:mod:`.control`), the orbits after a release (:mod:`.release`), the tether potential
+the controllers' (:mod:`.control`), the orbits after a release (:mod:`.release`), a plan's target orbits and energy budget (:mod:`.plan`), the tether potential
 (:mod:`.potential`) and the whole thesis set
 with an index (:mod:`.figure_set`, ``mmet-mb figures --all``).
 """

@@ -223,6 +223,10 @@ def write_figures(results: Results, out_dir: str | Path, *, controller_only: boo
         return written
     if "release_time_s" in results.ds.attrs:
         written.append(Path(plot_release_orbits(results, out / f"release_orbits_{stem}.png")))
+    if "plan_targets" in results.ds.attrs:         # a plan's release run: its targets and energy budget
+        from .plan import plot_plan_efficiency, plot_plan_orbits
+        written.append(plot_plan_orbits(results, out / f"plan_orbits_{stem}.png"))
+        written.append(plot_plan_efficiency(results, out / f"plan_efficiency_{stem}.png"))
     if results.model == "rigid_mmet":
         for number, path in zip(("3_47", "3_48"), plot_potential_comparison(out)):
             path = Path(path)
