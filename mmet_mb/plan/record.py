@@ -3,8 +3,8 @@
 Attributes (flat, they survive NetCDF): ``plan_model``, ``plan_targets`` ("payload1.apogee_km=12000;…"),
 ``plan_met`` (1/0), ``plan_note``, ``plan_torque_Nm``, ``plan_spinup_start_s``, ``plan_spinup_s``
 (duration D), ``plan_release_payload``, ``plan_release_psi_rad``, ``plan_release_theta_centre_rad``,
-``plan_release_pass``, ``plan_simulations`` (runs the plan needed, the checks included),
-``plan_cpu_s``, per target ``plan_target_<body>_<element>``, ``plan_achieved_…``, ``plan_residual_…``,
+``plan_release_pass``, ``plan_simulations`` (the search's rigid runs plus the release run that checks
+them; the verify run not counted), ``plan_cpu_s`` (CPU time of the same), per target ``plan_target_<body>_<element>``, ``plan_achieved_…``, ``plan_residual_…``,
 with a verify model ``plan_verify_model``, ``plan_verify_<body>_<element>``, ``plan_verify_miss_…``, and
 ``plan_baseline_<body>_eps_J_kg``: the specific energy the same release would give without any spin-up.
 """
@@ -63,7 +63,7 @@ def plan_table(plan) -> str:
     """The plan, each target against what the release run achieved, the orbits and the motor work."""
     a = plan.results.ds.attrs
     s = plan.schedule
-    lines = [f"Plan on {a['plan_model']} ({plan.simulations} simulations, {plan.cpu_s:.1f} s CPU): "
+    lines = [f"Plan on {a['plan_model']} ({plan.simulations} simulations, {plan.cpu_s:.1f} s CPU to plan and check): "
              + ("targets met" if plan.met else "NOT met: " + (plan.note or "closest point"))]
     lines.append(f"  spin-up: {s.torque_Nm:.6g} N m from t = {s.on_s:.6g} s for {s.duration_s:.6g} s "
                  f"({s.duration_s / plan.results.params.orbit.period_s:.4f} T), then coasting")

@@ -101,11 +101,11 @@ def plan(targets, *, model: str = "rigid_mmet", params: Parameters | None = None
     met = all(t.met({t.element: achieved[t.key]}) for t in targets)
     result = Plan(targets, found.schedule, found.where, achieved, met, found.note, results, ev.simulations, 0.0,
                   baseline=found.baseline)
+    result.cpu_s = time.process_time() - started          # the planning cost, without the verify run
     if verify is not None:
         result.verify_model = verify
         result.verify_results, result.verify_achieved = _release_run(verify, params, found.schedule, found.where,
                                                                      after_orbits)
-    result.cpu_s = time.process_time() - started
     results.ds.attrs.update(plan_attrs(result))
     if result.verify_results is not None:
         result.verify_results.ds.attrs.update(plan_attrs(result))
