@@ -75,3 +75,16 @@ def test_semi_major_axis_decay_against_scipy():
     assert W_drag < 0.0
     assert drift <= 1e-5 * abs(W_drag)
     assert results["density_com"].values.max() == pytest.approx(exponential_density(np.array([350e3]))[0], rel=0.01)
+
+
+def test_environment_figure(tmp_path):
+    """The figure of drag work and perigee altitude: a PNG; the perigee altitude it plots starts at the
+    parameters' perigee (350 km, to 1 m) and falls while the drag work grows."""
+    from mmet_mb.figures import perigee_altitude_m, plot_environment
+    p = drag_params()
+    results = simulate(build("point_mass", p), 2.0)
+    altitude = perigee_altitude_m(results)
+    assert altitude[0] == pytest.approx(350e3, abs=1.0)
+    assert altitude[-1] < altitude[0]
+    png = plot_environment(results, tmp_path / "environment.png")
+    assert png.stat().st_size > 10_000
