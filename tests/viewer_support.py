@@ -302,15 +302,24 @@ def dismiss_notifications(page) -> None:
             pass
 
 
-_CANVAS_STATS_JS = """
-() => {
-  const canvases = Array.from(document.querySelectorAll('canvas'));
+# The 3D canvas is the largest <canvas> (uPlot adds its own); viser keeps its drawing buffer, so
+# it can be copied to a 2D canvas and read: every pixel script starts with these lines (gl, c2, w, h, d).
+_READ_CANVAS = """const canvases = Array.from(document.querySelectorAll('canvas'));
   const gl = canvases.reduce((a, b) => (a.width * a.height >= b.width * b.height ? a : b));
   const c2 = document.createElement('canvas');
   c2.width = gl.width; c2.height = gl.height;
   const ctx = c2.getContext('2d');
   ctx.drawImage(gl, 0, 0);
-  const d = ctx.getImageData(0, 0, c2.width, c2.height).data;
+  const w = c2.width, h = c2.height, d = ctx.getImageData(0, 0, w, h).data;"""
+
+
+def _pixel_script(body: str) -> str:
+    return body.replace("__READ_CANVAS__", _READ_CANVAS)
+
+
+_CANVAS_STATS_JS = _pixel_script("""
+() => {
+  __READ_CANVAS__
   let blue = 0, yellow = 0, nonBlack = 0, hash = 0;
   const colours = new Set();
   for (let i = 0; i < d.length; i += 4) {
@@ -331,7 +340,7 @@ _CANVAS_STATS_JS = """
   return {width: c2.width, height: c2.height, blue: blue / n, yellow: yellow / n,
           nonBlack: nonBlack / n, colours: colours.size, hash: hash, renderer: renderer};
 }
-"""
+""")
 
 
 def canvas_stats(page) -> dict:
@@ -339,15 +348,9 @@ def canvas_stats(page) -> dict:
     return page.evaluate(_CANVAS_STATS_JS)
 
 
-_COLOUR_FRACTIONS_JS = """
+_COLOUR_FRACTIONS_JS = _pixel_script("""
 ([colours, tol]) => {
-  const canvases = Array.from(document.querySelectorAll('canvas'));
-  const gl = canvases.reduce((a, b) => (a.width * a.height >= b.width * b.height ? a : b));
-  const c2 = document.createElement('canvas');
-  c2.width = gl.width; c2.height = gl.height;
-  const ctx = c2.getContext('2d');
-  ctx.drawImage(gl, 0, 0);
-  const d = ctx.getImageData(0, 0, c2.width, c2.height).data;
+  __READ_CANVAS__
   const counts = colours.map(() => 0);
   for (let i = 0; i < d.length; i += 4) {
     for (let k = 0; k < colours.length; k++) {
@@ -358,7 +361,7 @@ _COLOUR_FRACTIONS_JS = """
   }
   return counts.map((n) => n / (c2.width * c2.height));
 }
-"""
+""")
 
 
 def colour_fractions(page, colours, tol: int = 40) -> list[float]:
@@ -366,15 +369,9 @@ def colour_fractions(page, colours, tol: int = 40) -> list[float]:
     return page.evaluate(_COLOUR_FRACTIONS_JS, [[list(c) for c in colours], tol])
 
 
-_COLOUR_BOX_JS = """
+_COLOUR_BOX_JS = _pixel_script("""
 ([colour, tol]) => {
-  const canvases = Array.from(document.querySelectorAll('canvas'));
-  const gl = canvases.reduce((a, b) => (a.width * a.height >= b.width * b.height ? a : b));
-  const c2 = document.createElement('canvas');
-  c2.width = gl.width; c2.height = gl.height;
-  const ctx = c2.getContext('2d');
-  ctx.drawImage(gl, 0, 0);
-  const w = c2.width, h = c2.height, d = ctx.getImageData(0, 0, w, h).data;
+  __READ_CANVAS__
   let n = 0, sx = 0, sy = 0, x0 = w, x1 = -1, y0 = h, y1 = -1;
   for (let i = 0; i < d.length; i += 4) {
     if (Math.abs(d[i] - colour[0]) <= tol && Math.abs(d[i + 1] - colour[1]) <= tol && Math.abs(d[i + 2] - colour[2]) <= tol) {
@@ -386,7 +383,7 @@ _COLOUR_BOX_JS = """
   return {count: n, width: w, height: h, x0: x0, x1: x1, y0: y0, y1: y1,
           cx: n ? sx / n : null, cy: n ? sy / n : null};
 }
-"""
+""")
 
 
 def colour_box(page, colour, tol: int = 40) -> dict:
@@ -395,15 +392,9 @@ def colour_box(page, colour, tol: int = 40) -> dict:
     return page.evaluate(_COLOUR_BOX_JS, [list(colour), tol])
 
 
-_EARTH_HUES_JS = """
+_EARTH_HUES_JS = _pixel_script("""
 () => {
-  const canvases = Array.from(document.querySelectorAll('canvas'));
-  const gl = canvases.reduce((a, b) => (a.width * a.height >= b.width * b.height ? a : b));
-  const c2 = document.createElement('canvas');
-  c2.width = gl.width; c2.height = gl.height;
-  const ctx = c2.getContext('2d');
-  ctx.drawImage(gl, 0, 0);
-  const d = ctx.getImageData(0, 0, c2.width, c2.height).data;
+  __READ_CANVAS__
   let sea = 0, land = 0;
   const hues = new Array(12).fill(0);
   for (let i = 0; i < d.length; i += 4) {
@@ -421,7 +412,7 @@ _EARTH_HUES_JS = """
   const n = c2.width * c2.height;
   return {sea: sea / n, land: land / n, hues: hues.map((k) => k / n)};
 }
-"""
+""")
 
 
 def earth_hues(page) -> dict:
@@ -430,15 +421,9 @@ def earth_hues(page) -> dict:
     return page.evaluate(_EARTH_HUES_JS)
 
 
-_CANVAS_DIFF_JS = """
+_CANVAS_DIFF_JS = _pixel_script("""
 (store) => {
-  const canvases = Array.from(document.querySelectorAll('canvas'));
-  const gl = canvases.reduce((a, b) => (a.width * a.height >= b.width * b.height ? a : b));
-  const c2 = document.createElement('canvas');
-  c2.width = gl.width; c2.height = gl.height;
-  const ctx = c2.getContext('2d');
-  ctx.drawImage(gl, 0, 0);
-  const w = c2.width, h = c2.height, d = ctx.getImageData(0, 0, w, h).data;
+  __READ_CANVAS__
   if (store) { window.__mmetSnapshot = d; return null; }
   const old = window.__mmetSnapshot;
   let n = 0, x0 = w, x1 = -1, y0 = h, y1 = -1;
@@ -451,18 +436,12 @@ _CANVAS_DIFF_JS = """
   }
   return {count: n, width: w, height: h, x0: x0, x1: x1, y0: y0, y1: y1};
 }
-"""
+""")
 
 
-_CHORD_OFFSET_JS = """
+_CHORD_OFFSET_JS = _pixel_script("""
 ([hubColour, endColour, lineColour, tol]) => {
-  const canvases = Array.from(document.querySelectorAll('canvas'));
-  const gl = canvases.reduce((a, b) => (a.width * a.height >= b.width * b.height ? a : b));
-  const c2 = document.createElement('canvas');
-  c2.width = gl.width; c2.height = gl.height;
-  const ctx = c2.getContext('2d');
-  ctx.drawImage(gl, 0, 0);
-  const w = c2.width, d = ctx.getImageData(0, 0, w, c2.height).data;
+  __READ_CANVAS__
   const near = (i, c) => Math.abs(d[i] - c[0]) <= tol && Math.abs(d[i + 1] - c[1]) <= tol && Math.abs(d[i + 2] - c[2]) <= tol;
   const hub = [], ends = [], line = [];
   for (let i = 0; i < d.length; i += 4) {
@@ -471,20 +450,20 @@ _CHORD_OFFSET_JS = """
   }
   if (!hub.length || !ends.length) return null;
   const mean = (ps) => [ps.reduce((a, p) => a + p[0], 0) / ps.length, ps.reduce((a, p) => a + p[1], 0) / ps.length];
-  const h = mean(hub);
-  const far = ends.reduce((a, p) => ((p[0] - h[0]) ** 2 + (p[1] - h[1]) ** 2 > (a[0] - h[0]) ** 2 + (a[1] - h[1]) ** 2 ? p : a));
+  const hub0 = mean(hub);
+  const far = ends.reduce((a, p) => ((p[0] - hub0[0]) ** 2 + (p[1] - hub0[1]) ** 2 > (a[0] - hub0[0]) ** 2 + (a[1] - hub0[1]) ** 2 ? p : a));
   const e = mean(ends.filter((p) => (p[0] - far[0]) ** 2 + (p[1] - far[1]) ** 2 < 40 * 40));
-  const ux = e[0] - h[0], uy = e[1] - h[1], len = Math.hypot(ux, uy);
+  const ux = e[0] - hub0[0], uy = e[1] - hub0[1], len = Math.hypot(ux, uy);
   let offset = 0, n = 0;
   for (const p of line) {
-    const along = ((p[0] - h[0]) * ux + (p[1] - h[1]) * uy) / (len * len);
+    const along = ((p[0] - hub0[0]) * ux + (p[1] - hub0[1]) * uy) / (len * len);
     if (along < 0.15 || along > 0.85) continue;
     n++;
-    offset = Math.max(offset, Math.abs((p[0] - h[0]) * uy - (p[1] - h[1]) * ux) / len);
+    offset = Math.max(offset, Math.abs((p[0] - hub0[0]) * uy - (p[1] - hub0[1]) * ux) / len);
   }
   return {offset: offset, chord: len, count: n};
 }
-"""
+""")
 
 
 def chord_offset(page, hub_colour, end_colour, line_colour, tol: int = 25) -> dict | None:
