@@ -617,6 +617,9 @@ def test_fly_to_system_and_back_move_the_camera_target(viewer):
         while not viewer.server.get_clients() and time.time() < deadline:
             time.sleep(0.02)
         (c,) = viewer.server.get_clients().values()
+        # the client is listed before its on_connect callback (which places the camera) has run
+        while c.client_id not in viewer.player.cameras._placed_aspect and time.time() < deadline:
+            time.sleep(0.02)
         com = viewer.timeline.pose_at(viewer.player.t).com_m / SCENE_UNIT_M
         overview = np.array(c.camera.look_at)
         a = R_PERIGEE / (1 - 0.2) / SCENE_UNIT_M
