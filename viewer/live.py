@@ -106,19 +106,3 @@ def run_live(scene: Any, orbits: float, *, host: str = DEFAULT_HOST, port: int =
     else:
         live.close()
     return results
-
-
-def main_live(model: str, params: Any = None, *, orbits: float = 4.01, host: str = DEFAULT_HOST,
-              port: int = DEFAULT_PORT, max_frames: int = 2000, keep_serving: bool = True,
-              **simulate_kwargs: Any) -> int:
-    """Build ``model`` and simulate it while streaming to the browser: what ``mmet-mb live`` calls.
-
-    The viewer keeps the last ``max_frames`` pose frames scrubbable and, with ``keep_serving``,
-    stays up after the run until Ctrl-C. The "Stop simulation" button ends the run cleanly.
-    """
-    from mmet_mb import Parameters, build
-
-    scene = build(model, params if params is not None else Parameters())
-    run_live(scene, orbits, host=host, port=port, max_frames=max_frames, keep_serving=keep_serving,
-             **simulate_kwargs)
-    return 0
