@@ -163,8 +163,11 @@ def cmd_view(args) -> int:
 
 
 def cmd_live(args) -> int:
-    from viewer.live import main_live
-    return main_live(args.model, _parameters(args), orbits=args.orbits, host=args.host, port=args.port) or 0
+    from viewer.live import run_live
+
+    from .models import build
+    run_live(build(args.model, _parameters(args)), args.orbits, host=args.host, port=args.port)
+    return 0
 
 
 def cmd_sweep(args) -> int:
