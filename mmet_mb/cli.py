@@ -138,7 +138,8 @@ def cmd_plan(args) -> int:
     out = Path(args.out)
     _check_output(out)
     result = plan(args.target or [], model=args.model, params=_parameters(args), torque_Nm=args.torque_Nm,
-                  max_orbits=args.max_orbits, verify=args.verify, after_orbits=args.after_orbits)
+                  max_orbits=args.max_orbits, spin_up_orbits=args.spin_up_orbits, verify=args.verify,
+                  after_orbits=args.after_orbits)
     result.results.save(out)
     print(plan_table(result))
     print(f"release run → {out}")
@@ -259,6 +260,8 @@ def build_parser() -> argparse.ArgumentParser:
                            "e.g. payload1.apogee_km=12600; up to two")
     plan.add_argument("--torque-Nm", type=float, metavar="T", help="spin-up torque (default motor.torque_Nm)")
     plan.add_argument("--max-orbits", type=float, default=10.0, metavar="N", help="longest spin-up, orbits (default 10)")
+    plan.add_argument("--spin-up-orbits", type=float, metavar="D",
+                      help="spin up for exactly D orbits and solve for the torque instead (one target)")
     plan.add_argument("--verify", metavar="MODEL", help="re-run the plan on this model and report its miss")
     plan.add_argument("--after-orbits", type=float, default=1.0, metavar="TN", help="free flight after the cut (default 1)")
     plan.add_argument("--params", help="parameter file (TOML)")

@@ -116,6 +116,32 @@ def test_two_targets_apogee_and_argument_of_perigee():
     assert a["plan_simulations"] <= 60
 
 
+def test_torque_for_a_given_spin_up_duration():
+    """--spin-up-orbits 4: solve for the torque. The apogee within 0.1 %; the motor work checked against
+    W = T ∫ω dt = T (ψ_in(D) − ψ_in(0)) for a body-fixed torque on a spin that stays in the orbit plane
+    (5e-4: the switch-off at t = D lies on an RK44 step boundary, whose end stage already sees no torque,
+    so one 10 s step's work T ω h ≈ 1e4 J of 3.7e7 J is booked differently)."""
+    result = mmet_mb.plan(["payload1.apogee_km=12600"], spin_up_orbits=4)
+    a, r = result.results.ds.attrs, result.results
+    T = r.params.orbit.period_s
+    assert result.met and abs(a["release_payload1_r_apo_m"] / 1e3 - 12600) <= 12.6
+    assert a["plan_spinup_s"] == pytest.approx(4 * T, rel=1e-12)
+    k = int(np.argmin(np.abs(r.t - 4 * T)))
+    assert r.t[k] == pytest.approx(4 * T, rel=1e-12)
+    turned = float(np.unwrap(r["psi_inertial"].values[: k + 1])[-1] - r["psi_inertial"].values[0])
+    assert float(r["W_motor"].values[k]) == pytest.approx(a["plan_torque_Nm"] * turned, rel=5e-4)
+
+
+def test_the_plan_flies_in_the_environment_of_the_parameters():
+    """With environment.j2 on (i = 0.7 rad), search and release run both carry J2 (they build through
+    mmet_mb.models.build with the same parameters): the target is met in the J2 run itself."""
+    p = Parameters()
+    p.environment.j2, p.orbit.inclination_rad = True, 0.7
+    result = mmet_mb.plan(["payload1.apogee_km=12450"], params=p)
+    assert result.results.params.environment.j2 and result.met
+    assert abs(result.results.ds.attrs["release_payload1_r_apo_m"] / 1e3 - 12450) <= 12.45
+
+
 def test_a_target_beyond_the_strength_is_refused_before_any_simulation(monkeypatch):
     """The spinning string's root load: T = ω² (m_P d + λ ((r_M + L)² − r_M²)/2); stress T/A = σ_u at
     ω_max. A release at perigee at ω_max (vis-viva on r_p + d, v_p + ω_max d) gives the limiting apogee."""

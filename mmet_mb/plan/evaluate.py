@@ -81,6 +81,7 @@ class Cut:
     time_s: float
     theta_rad: float
     psi_dot_rad_s: float
+    spin_rad_s: float        # inertial spin rate ψ̇ + θ̇
     states: dict            # payload name -> (r m, v m/s)
     elements: dict          # payload name -> achieved_elements(...)
 
@@ -129,7 +130,7 @@ class RigidEvaluator:
         spin = (psi_dot + theta_dot) * self.arm_m * np.cross(normal, u)
         states = {"payload1": (r + self.arm_m * u, v + spin), "payload2": (r - self.arm_m * u, v - spin)}
         mu = self.params.orbit.mu
-        return Cut(t_cut, math.remainder(search.event.theta, 2 * math.pi), psi_dot, states,
+        return Cut(t_cut, math.remainder(search.event.theta, 2 * math.pi), psi_dot, psi_dot + theta_dot, states,
                    {name: achieved_elements(rk, vk, mu) for name, (rk, vk) in states.items()})
 
     def release(self, schedule: Schedule, where: Pass) -> Cut | None:

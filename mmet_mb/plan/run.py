@@ -21,7 +21,7 @@ from ..results import Results
 from .evaluate import Pass, RigidEvaluator, Schedule
 from .limits import element_at_spin, max_spin_rate
 from .record import achieved_from_release, plan_attrs
-from .search import PlanInfeasible, passes, solve_duration, solve_two
+from .search import PlanInfeasible, passes, solve_duration, solve_torque, solve_two
 from .targets import Target, check_targets, parse_target
 
 SEARCH_MODELS = ("rigid_mmet", "cylindrical_mmet", "dumbbell_mmet")   # one rigid body with a motor
@@ -52,12 +52,15 @@ class Plan:
 
 
 def plan(targets, *, model: str = "rigid_mmet", params: Parameters | None = None, torque_Nm: float | None = None,
-         max_orbits: float = 10.0, verify: str | None = None, after_orbits: float = 1.0) -> Plan:
+         max_orbits: float = 10.0, spin_up_orbits: float | None = None, verify: str | None = None,
+         after_orbits: float = 1.0) -> Plan:
     """Find the spin-up and release that put the payload(s) on the target orbit (see the module doc).
 
     ``targets``: ``Target`` objects or strings ``"payload1.apogee_km=12000"``. ``torque_Nm``: the motor
     torque during the spin-up (default: ``motor.torque_Nm`` of the parameters); ``max_orbits`` bounds
-    the spin-up (orbits). ``verify``: another model to re-run the plan on (e.g. ``discrete_flexible``).
+    the spin-up (orbits). ``spin_up_orbits``: spin up for exactly this long and solve for the torque
+    instead (one target; ``torque_Nm`` then only seeds the bracket). ``verify``: another model to re-run
+    the plan on (e.g. ``discrete_flexible``).
     """
     started = time.process_time()
     params = validate(params if params is not None else Parameters())
@@ -73,6 +76,11 @@ def plan(targets, *, model: str = "rigid_mmet", params: Parameters | None = None
         raise ParameterError(f"--torque-Nm {torque_Nm!r} must be non-zero with |T| ≤ 1e9 N m")
     if not (isinstance(max_orbits, (int, float)) and 0.0 < max_orbits <= 1000.0):
         raise ParameterError(f"--max-orbits {max_orbits!r} must be in (0, 1000]")
+    if spin_up_orbits is not None:
+        if not (isinstance(spin_up_orbits, (int, float)) and 0.0 < spin_up_orbits <= max_orbits):
+            raise ParameterError(f"--spin-up-orbits {spin_up_orbits!r} must be in (0, --max-orbits = {max_orbits:g}]")
+        if len(targets) != 1:
+            raise ParameterError("--spin-up-orbits solves for the torque: give exactly one --target")
     first = targets[0]
     payload = 1 if first.body == "payload1" else 2
     # The payload goes out at the top moving forward (prograde spin): ψ = 0; at perigee for
@@ -85,12 +93,11 @@ def plan(targets, *, model: str = "rigid_mmet", params: Parameters | None = None
     candidates = passes(params, payload, psi, theta_centre, max_orbits)
     if not candidates:
         raise ParameterError(f"--max-orbits {max_orbits:g} leaves no pass of θ = {theta_centre:.3g} rad to release at")
-    try:
-        found = solve_duration(ev, first, torque, candidates, max_orbits)
-    except PlanInfeasible as err:
-        if not (first.element in RAISING and err.closest is not None and err.closest > first.value):
-            raise
-        found = solve_duration(ev, first, -torque, candidates, max_orbits)      # spin down instead
+    if spin_up_orbits is not None:
+        found = solve_torque(ev, first, spin_up_orbits * params.orbit.period_s, candidates, torque,
+                             max_spin_rate(params))
+    else:
+        found = _solve_duration_either_way(ev, first, torque, candidates, max_orbits)
     if len(targets) == 2:
         found = solve_two(ev, targets, found, max_orbits)
     results, achieved = _release_run(model, params, found.schedule, found.where, after_orbits)
@@ -110,6 +117,16 @@ def plan(targets, *, model: str = "rigid_mmet", params: Parameters | None = None
     if result.verify_results is not None:
         result.verify_results.ds.attrs.update(plan_attrs(result))
     return result
+
+
+def _solve_duration_either_way(ev, target: Target, torque: float, candidates, max_orbits: float):
+    """Spin up at ``torque``; if even no spin-up overshoots the target, spin down (−torque) instead."""
+    try:
+        return solve_duration(ev, target, torque, candidates, max_orbits)
+    except PlanInfeasible as err:
+        if not (target.element in RAISING and err.closest is not None and err.closest > target.value):
+            raise
+        return solve_duration(ev, target, -torque, candidates, max_orbits)
 
 
 def _check_strength(params: Parameters, target: Target, psi: float, theta: float) -> None:

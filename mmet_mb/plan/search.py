@@ -123,6 +123,44 @@ def solve_duration(ev: RigidEvaluator, target: Target, torque_Nm: float, candida
         closest=value)
 
 
+def solve_torque(ev: RigidEvaluator, target: Target, duration_s: float, candidates: list[Pass],
+                 torque_ref_Nm: float, omega_max_rad_s: float) -> Found:
+    """The constant torque over a spin-up of ``duration_s`` that meets one target (brentq), released at
+    the first pass after the spin-up. The bracket grows from ``torque_ref_Nm`` by doubling, in the
+    direction the target needs, until the element changes sign, the spin at the cut would break the
+    tether (``omega_max_rad_s``) or |T| passes 1e9 N m."""
+    later = [w for w in candidates if w.time_s(ev.params) >= duration_s]
+    if not later:
+        raise PlanInfeasible(f"no pass of θ = {candidates[0].theta_centre:.3g} rad after a spin-up of {duration_s:g} s "
+                             "within --max-orbits: raise --max-orbits")
+    where, history, cuts = later[0], [], {}
+
+    def release(torque: float) -> Cut | None:
+        if torque not in cuts:
+            cuts[torque] = ev.release(Schedule(torque, duration_s), where)
+            history.append((duration_s, 0.0, [_value(cuts[torque], target) - target.value], torque))
+        return cuts[torque]
+
+    f = lambda torque: _value(release(torque), target) - target.value  # noqa: E731
+    f_zero = f(0.0)
+    direction = 1.0 if f_zero < 0 else -1.0
+    low, high = 0.0, direction * abs(torque_ref_Nm)
+    while np.sign(f(high)) == np.sign(f_zero):
+        if release(high).spin_rad_s > omega_max_rad_s or abs(high) >= 1e9:
+            best = min(cuts.values(), key=lambda c: abs(_value(c, target) - target.value))
+            why = ("the tether's strength" if release(high).spin_rad_s > omega_max_rad_s else "|T| = 1e9 N m")
+            raise PlanInfeasible(f"{target.key} = {target.value:g} is out of reach in a {duration_s:g} s spin-up "
+                                 f"before {why} (T = {high:.4g} N m): the closest is {_value(best, target):.6g}",
+                                 closest=_value(best, target))
+        low, high = high, 2.0 * high
+    root = brentq(f, low, high, xtol=1e-9 * abs(high), rtol=1e-12, maxiter=60)
+    cut = release(root)
+    met = cut is not None and target.met(cut.elements[target.body])
+    return Found(Schedule(root, duration_s), where, cut, met,
+                 "" if met else "the element jumps here (the release crossing changes): closest point",
+                 [(D, on, res) for D, on, res, _ in history], cuts.get(0.0))
+
+
 def solve_two(ev: RigidEvaluator, targets: list[Target], start: Found, max_orbits: float) -> Found:
     """Least squares over (D, start time of the spin-up) for two targets, from a one-target answer."""
     params, where, torque = ev.params, start.where, start.schedule.torque_Nm
