@@ -120,8 +120,15 @@ def cmd_figures(args) -> int:
         index = write_figure_set(args.out, args.orbits, progress=False if args.no_progress else None)
         print(f"figure set → {index}")
         return 0
+    if args.campbell:
+        from .figures.campbell import plot_campbell
+        points = [int(v) for v in args.campbell_points.split(",")]
+        for p in plot_campbell(args.out, points, growth=args.growth):
+            print(p)
+        if not args.results:
+            return 0
     if not args.results:
-        raise ParameterError("figures needs a results file (or --all)")
+        raise ParameterError("figures needs a results file (or --all, --campbell)")
     runs = [Results.load(path) for path in args.results]
     for results in runs:
         for p in write_figures(results, args.out):
@@ -152,6 +159,17 @@ def cmd_plan(args) -> int:
         for path in write_figures(result.results, args.figures):
             print(path)
     return 0 if result.met else 1
+
+
+def cmd_modes(args) -> int:
+    from .modes import chain_layout, format_table, mode_table
+    if args.model not in ("discrete_flexible", "massless_flexible"):
+        raise ParameterError(f"--model must be discrete_flexible or massless_flexible for the mode map (got {args.model})")
+    if not -1.0 < args.spin_n <= 1e4:
+        raise ParameterError(f"--spin-n must be in (-1, 1e4] (ψ̇/n; got {args.spin_n})")
+    layout = chain_layout(_parameters(args), args.model)
+    print(format_table(layout, args.spin_n, mode_table(layout, args.spin_n), args.max_frequency))
+    return 0
 
 
 def cmd_view(args) -> int:
@@ -250,6 +268,10 @@ def build_parser() -> argparse.ArgumentParser:
     fig.add_argument("--all", action="store_true", help="run (or reuse) every model and write the whole set")
     fig.add_argument("--orbits", type=_orbits, default=4.01, help="Tn of the runs for --all (default 4.01)")
     fig.add_argument("--no-progress", action="store_true", help="no progress bar")
+    fig.add_argument("--campbell", action="store_true", help="the Campbell diagram of the flexible tether (campbell.png)")
+    fig.add_argument("--campbell-points", default="5,10,20", metavar="N,N,...",
+                     help="mass points per sub-span for --campbell (0: massless_flexible; default 5,10,20)")
+    fig.add_argument("--growth", action="store_true", help="with --campbell: the growth rates (minutes of CPU)")
     fig.set_defaults(func=cmd_figures)
 
     plan = sub.add_parser("plan", help="find the spin-up and release that put a payload on a target orbit")
@@ -269,6 +291,15 @@ def build_parser() -> argparse.ArgumentParser:
     plan.add_argument("--out", default="plan.nc", help="results file of the release run (default plan.nc)")
     plan.add_argument("--figures", metavar="DIR", help="also write the figures into DIR")
     plan.set_defaults(func=cmd_plan)
+
+    modes = sub.add_parser("modes", help="table of the linearised tether modes at a spin rate")
+    modes.add_argument("--model", required=True, choices=list(MODELS), metavar="MODEL",
+                       help="discrete_flexible or massless_flexible")
+    modes.add_argument("--spin-n", type=float, default=12.7, help="spin rate ψ̇/n (default 12.7)")
+    modes.add_argument("--params", help="parameter file (TOML)")
+    modes.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE", help="override one parameter")
+    modes.add_argument("--max-frequency", type=float, default=2.0, help="largest ω listed, rad/s (default 2)")
+    modes.set_defaults(func=cmd_modes)
 
     def server_options(p):
         p.add_argument("--host", default=VIEWER_HOST, help=f"bind address (default {VIEWER_HOST}: this machine only)")

@@ -14,7 +14,6 @@ import pytest
 
 from mmet_mb import Parameters, build, simulate
 from mmet_mb.modes import chain_layout, mode_table, string_frequencies
-from mmet_mb.modes.campbell import frame_rate
 from mmet_mb.parameters import subspan_positions
 from test_flexible_models import chain_modes, free_space, lumped_chain
 
@@ -140,34 +139,43 @@ def spectrum_peaks(t, y, floor=0.05):
     return w[i[np.argsort(-Y[i])]]
 
 
-@pytest.mark.slow
-def test_free_vibration_of_the_exudyn_model_matches_the_map():
-    """Default discrete_flexible (N = 5, gravity on) spinning at ψ̇0 = 12.7 n without torque, payload 1
-    kicked sideways and out of plane by 5 cm/s; two orbits. The strongest in-plane and out-of-plane
-    peaks of payload 1's pendular angles (in the rotor frame ≈ the map's frame) against the map at the
-    run's mean Ω within 1 %: the FFT resolves to about n/2 over two orbits, the peak's interpolation to
-    ≈ 0.1 %, and the map averages the gravity gradient, whose cos 2ψ part (0.7 % of Ω²) it leaves out."""
-    p = Parameters()
-    p.motor.torque_Nm = 0.0
-    p.initial.spin_rate_ratio = 12.7
-    p.solver.samples_per_orbit = 800
-    p.solver.pose_samples_per_orbit = 1
+def free_run(p: Parameters, kick_m_s: float):
+    """Two orbits of discrete_flexible with payload 1 kicked sideways and out of plane."""
     scene = build("discrete_flexible", p)
     scene.assemble()
     node = scene.node("payload1")
     R = scene.initial_frame.rotation
     v = np.array(scene.mbs.GetNodeParameter(node.node, "initialVelocities"), float)
-    v[:3] += 0.05 * R[:, 1] + 0.05 * R[:, 2]
+    v[:3] += kick_m_s * (R[:, 1] + R[:, 2])
     scene.mbs.SetNodeParameter(node.node, "initialVelocities", list(map(float, v)))
-    ds = simulate(scene, 2.0, progress=False).ds
-    t = ds.t.values
+    scene.assemble()                     # the new initial velocities take effect only after Assemble
+    return simulate(scene, 2.0, progress=False).ds
+
+
+@pytest.mark.slow
+def test_free_vibration_of_the_exudyn_model_matches_the_map():
+    """Default discrete_flexible (N = 5, gravity on) at ψ̇0 = 9 n without torque, two orbits, once with
+    payload 1 kicked by 0.5 m/s sideways and out of plane and once without: the difference is the free
+    response alone (the unkicked run holds the motion forced by gravity near ψ̇). Its three strongest
+    in-plane and out-of-plane peaks (payload 1's pendular angles) against the nearest map mode of that
+    kind at the run's mean Ω within 1 %: the FFT's bins are n/2 wide over two orbits and their
+    interpolation is good to ≈ n/20 (0.5 % of the lowest mode; measured 0.5 % there, < 0.1 % above).
+    ψ̇ = 9 n keeps the run away from the parametric resonance near ψ̇ ≈ 13 n, which pulls the lowest
+    in-plane mode onto ψ̇."""
+    p = Parameters()
+    p.motor.torque_Nm = 0.0
+    p.initial.spin_rate_ratio = 9.0
+    p.solver.samples_per_orbit = 800
+    p.solver.pose_samples_per_orbit = 1
+    kicked, still = free_run(p, 0.5), free_run(p, 0.0)
+    t = kicked.t.values
     layout = chain_layout(p)
     n = layout.mean_motion_rad_s
-    spin_ratio = float(np.mean(ds.psi_dot.values + ds.theta_dot.values)) / n - 1.0
-    assert frame_rate(layout, spin_ratio) == pytest.approx(float(np.mean(ds.psi_dot + ds.theta_dot)), rel=1e-12)
+    spin_ratio = float(np.mean(kicked.psi_dot.values + kicked.theta_dot.values)) / n - 1.0
     table = mode_table(layout, spin_ratio)
     for observable, kind in (("pendular_xy_P1", "in_plane"), ("pendular_zy_P1", "out_of_plane")):
-        measured = spectrum_peaks(t, ds[observable].values)[:2]
+        measured = spectrum_peaks(t, kicked[observable].values - still[observable].values)[:3]
+        assert len(measured) == 3
         for w in measured:
             nearest = min((m.frequency_rad_s for m in table if m.kind == kind), key=lambda f: abs(f - w))
             print(f"{observable}: measured {w / n:.3f} n, map {nearest / n:.3f} n")
