@@ -180,3 +180,18 @@ def test_free_vibration_of_the_exudyn_model_matches_the_map():
             nearest = min((m.frequency_rad_s for m in table if m.kind == kind), key=lambda f: abs(f - w))
             print(f"{observable}: measured {w / n:.3f} n, map {nearest / n:.3f} n")
             assert w == pytest.approx(nearest, rel=1e-2)
+
+
+def test_cli_modes_table_and_bad_input(capsys):
+    """`mmet-mb modes` prints the table (the lowest in-plane mode is 'bent' and below Ω, as the 3-body
+    estimate ω² ≈ 2 M_arm Ω²/m_hub < Ω² says); a rigid model or a negative spin is a one-line error."""
+    from mmet_mb.cli import main
+    assert main(["modes", "--model", "discrete_flexible", "--spin-n", "12.7", "--max-frequency", "0.02"]) == 0
+    out = capsys.readouterr().out
+    rows = [line.split() for line in out.splitlines()[2:]]
+    in_plane = [r for r in rows if r[3] == "in_plane"]
+    assert in_plane[0][5] == "bent" and 0.8 < float(in_plane[0][2]) < 1.0
+    assert main(["modes", "--model", "rigid_mmet"]) == 2
+    assert main(["modes", "--model", "discrete_flexible", "--spin-n", "-3"]) == 2
+    err = capsys.readouterr().err
+    assert "--model must be" in err and "--spin-n must be" in err
