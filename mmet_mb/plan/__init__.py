@@ -3,7 +3,8 @@
 ``plan(["payload1.apogee_km=12000"], model="rigid_mmet", torque_Nm=1e5, max_orbits=10)`` searches
 the rigid model (:mod:`.search`, :mod:`.evaluate`), checks the answer with a real release run
 (:func:`mmet_mb.release.simulate_with_release`) and returns a :class:`Plan`; ``verify="discrete_flexible"``
-re-runs the same plan on a flexible model and reports its miss. Targets (:mod:`.targets`):
+re-runs the same plan on a flexible model and reports its miss; ``spin_up_orbits=D`` solves for the
+torque of a spin-up of fixed duration instead. Targets (:mod:`.targets`):
 ``apogee_km``, ``perigee_km`` (radii from the Earth's centre), ``period_s``, ``c3_km2_s2``,
 ``argp_deg`` of ``payload1`` or ``payload2``. Targets beyond the tether's strength are refused before
 any simulation (:mod:`.limits`), targets beyond ``max_orbits`` of spin-up after the search, both as

@@ -5,8 +5,11 @@ runs, one spinning up throughout and one not at all, give the released element a
 chosen θ for D = 0 and for "until the cut" (:mod:`.evaluate`). The first pass whose bracket changes
 sign is narrowed to about one orbit of spin-up (the ψ phase at the pass then moves by less than a
 turn, so the nearest crossing stays the same one and the element is continuous in D), and
-:func:`scipy.optimize.brentq` finds the root there. Two targets: :func:`scipy.optimize.least_squares`
-over (D, the spin-up's start) from the one-target root, residuals in units of each target's tolerance.
+:func:`scipy.optimize.brentq` finds the root there. If the sign change was a jump (the nearest crossing
+switched), the next pass is tried, and the jump is the answer's closest point only when no pass has a
+root. ``--spin-up-orbits``: the torque for a fixed duration (:func:`solve_torque`). Two targets:
+:func:`scipy.optimize.least_squares` over (D, the spin-up's start) from the one-target root, residuals
+in units of each target's tolerance.
 """
 
 from __future__ import annotations
@@ -50,6 +53,11 @@ def _value(cut: Cut | None, target: Target) -> float:
     return math.nan if cut is None else cut.elements[target.body][target.element]
 
 
+def _miss(cut: Cut | None, target: Target) -> float:
+    """achieved − target (argp wrapped to (−180, 180] deg); NaN without a release."""
+    return math.nan if cut is None else target.residual(cut.elements[target.body])
+
+
 def passes(params, payload: int, psi: float, theta_centre: float, max_orbits: float) -> list[Pass]:
     """Every pass of θ = theta_centre that begins before the spin-up limit ends (one orbit more to cut)."""
     T = params.orbit.period_s
@@ -78,10 +86,11 @@ def solve_duration(ev: RigidEvaluator, target: Target, torque_Nm: float, candida
         key = round(D, 6)
         if key not in cache:
             cache[key] = ev.release(Schedule(torque_Nm, D), where)
-            history.append((D, 0.0, [_value(cache[key], target) - target.value]))
+            history.append((D, 0.0, [_miss(cache[key], target)]))
         return cache[key]
 
     best: tuple = (math.inf, None, None, 0.0)          # (|residual|, cut, pass, D)
+    jump: Found | None = None
     for where in candidates:
         cut_hi = ev.cut(through, where)
         cut_lo = ev.cut(still, where)
@@ -90,7 +99,7 @@ def solve_duration(ev: RigidEvaluator, target: Target, torque_Nm: float, candida
         D_hi = cut_hi.time_s
         if D_hi > D_max:                       # the spin-up must stop at D_max: one run coasting from there
             D_hi, cut_hi = D_max, release(D_max, where)
-        f_hi, f_lo = _value(cut_hi, target) - target.value, _value(cut_lo, target) - target.value
+        f_hi, f_lo = _miss(cut_hi, target), _miss(cut_lo, target)
         for f, cut, D in ((f_hi, cut_hi, D_hi), (f_lo, cut_lo, 0.0)):
             if abs(f) < best[0]:
                 best = (abs(f), cut, where, D)
@@ -101,20 +110,24 @@ def solve_duration(ev: RigidEvaluator, target: Target, torque_Nm: float, candida
         step = params.orbit.period_s
         D_try = D_hi - step
         while D_try > 0.0:
-            f_try = _value(release(D_try, where), target) - target.value
+            f_try = _miss(release(D_try, where), target)
             if np.sign(f_try) != np.sign(f_hi):
                 D_lo, f_lo_used = D_try, f_try
                 break
             D_hi, f_hi = D_try, f_try
             D_try -= step
         cache.setdefault(round(D_lo, 6), cut_lo if D_lo == 0.0 else None)
-        root = brentq(lambda D: _value(release(D, where), target) - target.value, D_lo, D_hi,
+        root = brentq(lambda D: _miss(release(D, where), target), D_lo, D_hi,
                       xtol=0.5, rtol=1e-12, maxiter=60)
         cut = release(root, where)
-        met = cut is not None and target.met(cut.elements[target.body])
-        return Found(Schedule(torque_Nm, root), where, cut, met,
-                     "" if met else "the element jumps here (the release crossing changes): closest point",
-                     history, cut_lo)
+        if cut is not None and target.met(cut.elements[target.body]):
+            return Found(Schedule(torque_Nm, root), where, cut, True, "", history, cut_lo)
+        if jump is None:        # a sign change across a jump of the element: try the next pass first
+            jump = Found(Schedule(torque_Nm, root), where, cut, False,
+                         "the element jumps across the target (the release crossing changes): closest point",
+                         history, cut_lo)
+    if jump is not None:
+        return jump
     closest = best[1]
     value = _value(closest, target)
     raise PlanInfeasible(
@@ -138,16 +151,16 @@ def solve_torque(ev: RigidEvaluator, target: Target, duration_s: float, candidat
     def release(torque: float) -> Cut | None:
         if torque not in cuts:
             cuts[torque] = ev.release(Schedule(torque, duration_s), where)
-            history.append((duration_s, 0.0, [_value(cuts[torque], target) - target.value], torque))
+            history.append((duration_s, 0.0, [_miss(cuts[torque], target)], torque))
         return cuts[torque]
 
-    f = lambda torque: _value(release(torque), target) - target.value  # noqa: E731
+    f = lambda torque: _miss(release(torque), target)  # noqa: E731
     f_zero = f(0.0)
     direction = 1.0 if f_zero < 0 else -1.0
     low, high = 0.0, direction * abs(torque_ref_Nm)
     while np.sign(f(high)) == np.sign(f_zero):
         if release(high).spin_rad_s > omega_max_rad_s or abs(high) >= 1e9:
-            best = min(cuts.values(), key=lambda c: abs(_value(c, target) - target.value))
+            best = min(cuts.values(), key=lambda c: abs(_miss(c, target)))
             why = ("the tether's strength" if release(high).spin_rad_s > omega_max_rad_s else "|T| = 1e9 N m")
             raise PlanInfeasible(f"{target.key} = {target.value:g} is out of reach in a {duration_s:g} s spin-up "
                                  f"before {why} (T = {high:.4g} N m): the closest is {_value(best, target):.6g}",
