@@ -18,7 +18,7 @@ from ..orbit import conic_points_from_elements, perifocal_to_eci
 from ..plan.record import plan_targets
 from ..release.summary import release_summary
 from ..results import Results
-from .release import _orbit_xy
+from .release import _orbit_xy, finish_orbit_axes
 
 COLOURS = {"payload1": "tab:red", "payload2": "tab:blue", "facility": "k"}
 
@@ -64,16 +64,9 @@ def plot_plan_orbits(results: Results, path: str | Path) -> Path:
         xy = points @ plane[:, :2] / 1e3
         asked = ", ".join(f"{k.partition('.')[2]} = {v:g}" for k, v in targets.items() if k.startswith(body))
         ax.plot(xy[:, 0], xy[:, 1], color=COLOURS[body], ls="--", lw=2.0, alpha=0.5, label=f"{body} target ({asked})")
-    lim = 1.08 * extent
-    ax.set_xlim(-lim, lim)
-    ax.set_ylim(-lim, lim)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x (perigee direction) [km]")
-    ax.set_ylabel("y [km]")
+    finish_orbit_axes(ax, extent)
     met = "met" if results.ds.attrs.get("plan_met") else "not met"
     ax.set_title(f"{results.model}: planned release at Tn = {s['release_orbits']:.4f}, targets {met}", fontsize=9)
-    ax.legend(fontsize=7, loc="upper right")
-    ax.grid(alpha=0.3)
     return _save(fig, path)
 
 

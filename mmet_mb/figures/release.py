@@ -47,20 +47,25 @@ def plot_release_orbits(results: Results, path: str | Path) -> Path:
                                                                           "nu_rad")), mu)
     x, y = np.asarray(r_release) @ plane[:, :2] / 1e3
     ax.plot([x], [y], "k*", ms=10, label="release point")
-    lim = 1.08 * extent
+    finish_orbit_axes(ax, extent)
+    ax.set_title(f"{results.model}: orbits after release at t = {s['release_time_s']:.1f} s "
+                 f"(Tn = {s['release_orbits']:.4f})", fontsize=9)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120, bbox_inches="tight")
+    return path
+
+
+def finish_orbit_axes(ax, extent_km: float) -> None:
+    """Square, equal-aspect axes to 1.08 × the largest extent (km) in the pre-release orbital plane."""
+    lim = 1.08 * extent_km
     ax.set_xlim(-lim, lim)
     ax.set_ylim(-lim, lim)
     ax.set_aspect("equal")
     ax.set_xlabel("x (perigee direction) [km]")
     ax.set_ylabel("y [km]")
-    ax.set_title(f"{results.model}: orbits after release at t = {s['release_time_s']:.1f} s "
-                 f"(Tn = {s['release_orbits']:.4f})", fontsize=9)
     ax.legend(fontsize=7, loc="upper right")
     ax.grid(alpha=0.3)
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120, bbox_inches="tight")
-    return path
 
 
 def _orbit_xy(s: dict, key: str, plane: np.ndarray) -> np.ndarray:
