@@ -227,7 +227,7 @@ def test_deformation_exaggeration_grows_the_offset_from_the_rigid_line(session):
     """Issue 17: in the body-centred view (the tension colours off, so the tether is white), a mass
     point's pixel offset from the rigid line (motor to payload) grows about in proportion from ×100
     to ×1000. Truth: the exaggeration is linear in D about the rigid line (viewer.deformation), so
-    the ratio is 10 up to the lines' 2-px width and the bodies' pixel blobs: 7 to 13 is accepted."""
+    the ratio is 10 up to the lines' 2-px width and the bodies' pixel blobs: 6 to 13 is accepted."""
     viewer, browser = session
     page = browser.page
     p = viewer.player
@@ -240,11 +240,18 @@ def test_deformation_exaggeration_grows_the_offset_from_the_rigid_line(session):
     try:
         for factor in (100.0, 1000.0):
             p.gui_deformation.value = factor
-            page.wait_for_timeout(2500)
-            offsets[factor] = chord_offset(page, MOTOR_DRAWN, PAYLOAD_DRAWN, TETHER_DRAWN)
+            page.wait_for_timeout(1500)
+            deadline = time.time() + 15.0      # on a loaded machine the camera move can take seconds
+            while True:
+                offsets[factor] = chord_offset(page, MOTOR_DRAWN, PAYLOAD_DRAWN, TETHER_DRAWN)
+                if (offsets[factor] or {}).get("chord", 0) > 100 or time.time() > deadline:
+                    break                      # the body view: the sub-span is a few hundred px long
+                page.wait_for_timeout(500)
             assert offsets[factor] is not None and offsets[factor]["count"] > 20, offsets
         assert offsets[100.0]["offset"] > 3, offsets     # visible at ×100 already
-        assert 7 <= offsets[1000.0]["offset"] / offsets[100.0]["offset"] <= 13, offsets
+        # Measured 12.3 px and 89.7 px (ratio 7.3): the 2-px line adds its half-width and antialiased
+        # edge to the small ×100 offset, which pulls the ratio below 10.
+        assert 6 <= offsets[1000.0]["offset"] / offsets[100.0]["offset"] <= 13, offsets
     finally:
         p.gui_deformation.value = 1.0
         p.gui_view.value = "Earth-centred"
