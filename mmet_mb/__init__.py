@@ -8,7 +8,7 @@ Build a scene from parameters, simulate it, read the results::
     results["psi_dot"].plot()
 """
 
-__version__ = "0.1.0"
+from .version import __version__  # noqa: E402
 
 from .errors import MmetError, ParameterError, SimulationDiverged  # noqa: E402
 from .parameters import Parameters  # noqa: E402

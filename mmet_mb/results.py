@@ -12,6 +12,7 @@ from .errors import MmetError
 from .files import atomic_write
 from .parameters import Parameters
 from .scene import Scene
+from .version import __version__
 
 NETCDF_ENGINE = "netcdf4"
 
@@ -22,7 +23,6 @@ class ResultsFileError(MmetError, ValueError):
 
 def versions() -> dict[str, str]:
     import exudyn
-    from . import __version__
     return {"mmet_mb_version": __version__, "exudyn_version": exudyn.__version__,
             "xarray_version": xr.__version__, "numpy_version": np.__version__}
 
