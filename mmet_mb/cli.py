@@ -83,13 +83,10 @@ def cmd_run(args) -> int:
 def _cmd_run_release(args, params, out: Path) -> int:
     """``run`` with --release-at-time / --release-when: run, cut the tether, free flight (mmet_mb.release)."""
     import warnings
-    from .release import ReleaseAt, parse_release_when, release_table, simulate_with_release
+    from .release import release_table, simulate_with_release
     if args.checkpoint_every or args.resume:
         raise ParameterError("--checkpoint-every / --resume do not combine with a release")
-    if args.release_at_time is not None:
-        release, orbits = ReleaseAt(args.release_at_time), None      # --orbits is not used
-    else:
-        release, orbits = parse_release_when(args.release_when), args.orbits
+    release, orbits = _release_of(args)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         results = simulate_with_release(args.model, params, orbits, release, args.after_orbits,
@@ -106,6 +103,16 @@ def _cmd_run_release(args, params, out: Path) -> int:
         paths = write_figures(results, args.figures)          # includes the post-release orbits
         print(f"{len(paths)} figures → {args.figures}")
     return 130 if attrs["status"] == "interrupted" else 0
+
+
+def _release_of(args) -> tuple:
+    """(release, orbits to search) of --release-at-time / --release-when (None: no release asked for)."""
+    from .release import ReleaseAt, parse_release_when
+    if args.release_at_time is not None:
+        return ReleaseAt(args.release_at_time), None      # --orbits is not used
+    if args.release_when is not None:
+        return parse_release_when(args.release_when), args.orbits
+    return None, args.orbits
 
 
 def _after_orbits(text: str) -> float | str:
@@ -185,7 +192,16 @@ def cmd_live(args) -> int:
     from viewer.live import run_live
 
     from .models import build
-    run_live(build(args.model, _parameters(args)), args.orbits, host=args.host, port=args.port)
+    params = _parameters(args)
+    release, orbits = _release_of(args)
+    scene = build(args.model, params)        # with a release: the static part (each phase builds its own)
+    run = None
+    if release is not None:
+        from .release import simulate_with_release
+
+        def run(on_chunk):
+            return simulate_with_release(args.model, params, orbits, release, args.after_orbits, on_chunk=on_chunk)
+    run_live(scene, args.orbits, host=args.host, port=args.port, run=run)
     return 0
 
 
@@ -240,6 +256,20 @@ def build_parser() -> argparse.ArgumentParser:
                        help="spin-up controller (elastic-tether models): flc (β = 1), smc (β = 0), fsmc")
         p.add_argument("--beta", type=float, help="FSMC weight β in [0, 1] (with --controller fsmc)")
 
+    def release_options(p):
+        release = p.add_mutually_exclusive_group()
+        release.add_argument("--release-at-time", type=float, metavar="T",
+                             help="cut the tether at time T (s; --orbits is then not used) and follow the free bodies")
+        release.add_argument("--release-when", metavar="CONDITION",
+                             help='cut at the first moment CONDITION holds, searching up to --orbits, e.g. '
+                                  '"psi=0,theta=-0.2:0.2": psi of payload 1 crosses 0 mod 2pi with the true anomaly '
+                                  'mod 2pi in [-0.2, 0.2] rad; optional payload=2, not_before=SECONDS, '
+                                  'pick=first|nearest (nearest: the crossing of the window pass nearest its centre); '
+                                  'rad and s, pi allowed (theta=-pi/4:pi/4)')
+        p.add_argument("--after-orbits", type=_after_orbits, default=1.0, metavar="TN",
+                       help="free flight after the release, in orbital periods, or 'longest' "
+                            "(one period of the longest new orbit; default 1)")
+
     run = sub.add_parser("run", help="simulate a model and write a results file")
     scene_options(run)
     run.add_argument("--out", default="run.nc", help="results file (NetCDF, default run.nc)")
@@ -248,18 +278,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--checkpoint-every", type=float, metavar="ORBITS", help="write restartable state every ORBITS")
     run.add_argument("--checkpoint", metavar="FILE", help="checkpoint file (default: OUT with suffix .checkpoint)")
     run.add_argument("--resume", action="store_true", help="continue from the checkpoint file")
-    release = run.add_mutually_exclusive_group()
-    release.add_argument("--release-at-time", type=float, metavar="T",
-                         help="cut the tether at time T (s; --orbits is then not used) and follow the free bodies")
-    release.add_argument("--release-when", metavar="CONDITION",
-                         help='cut at the first moment CONDITION holds, searching up to --orbits, e.g. '
-                              '"psi=0,theta=-0.2:0.2": psi of payload 1 crosses 0 mod 2pi with the true anomaly '
-                              'mod 2pi in [-0.2, 0.2] rad; optional payload=2, not_before=SECONDS, '
-                              'pick=first|nearest (nearest: the crossing of the window pass nearest its centre); '
-                              'rad and s, pi allowed (theta=-pi/4:pi/4)')
-    run.add_argument("--after-orbits", type=_after_orbits, default=1.0, metavar="TN",
-                     help="free flight after the release, in orbital periods, or 'longest' "
-                          "(one period of the longest new orbit; default 1)")
+    release_options(run)
     run.set_defaults(func=cmd_run)
 
     fig = sub.add_parser("figures", help="write the thesis figures of results files as PNGs")
@@ -316,6 +335,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     live = sub.add_parser("live", help="simulate while streaming to the browser")
     scene_options(live)
+    release_options(live)
     server_options(live)
     live.set_defaults(func=cmd_live)
 

@@ -501,6 +501,97 @@ def test_camera_follow_keeps_the_centre_of_mass_after_the_cut(release_file):
         v.close()
 
 
+def test_live_release_run_draws_the_new_orbits_after_the_cut(tmp_path):
+    """Issue 17, "Live release: after the cut the payloads' new orbits appear". A rigid_mmet run cut at
+    t = 300 s, streamed with simulate_with_release(..., on_chunk=live.push) as ``mmet-mb live
+    --release-at-time 300`` does. Truths: the same run without a caller (streaming computes nothing:
+    bit-identical), its merged results (the stream carries the same pose samples on the same time axis),
+    the playback of that file (the same orbit nodes, "as playback does") and the release elements'
+    perigee and apogee radii (float32 vertices: 1e-6 relative)."""
+    mmet_mb = pytest.importorskip("mmet_mb")
+    from mmet_mb.release import ReleaseAt, simulate_with_release
+    from mmet_mb.results import static_dataset
+    params = mmet_mb.Parameters()
+
+    def release_run(on_chunk=None):
+        return simulate_with_release("rigid_mmet", params, release=ReleaseAt(300.0), after_orbits=0.05,
+                                     on_chunk=on_chunk)
+
+    with LiveViewer(static_dataset(mmet_mb.build("rigid_mmet", params)), port=0) as live:
+        results = release_run(live.push)
+        assert live.chunks_pushed >= 2 and live.push_errors == 0
+        ds = results.ds
+        plain = release_run().ds
+        for name in ("t", "t_pose", "body_position", "body_quaternion", "r_com", "eps_payload1"):
+            np.testing.assert_array_equal(ds[name].values, plain[name].values, err_msg=name)
+        assert ds.attrs["release_payload1_a_m"] == plain.attrs["release_payload1_a_m"]
+        poses = live.timeline.poses.view()                    # what the viewer holds, across the cut
+        np.testing.assert_array_equal(poses["t_pose"], ds["t_pose"].values)
+        np.testing.assert_array_equal(poses["body_position"], ds["body_position"].transpose("t_pose", "body", "xyz").values)
+        t_release, t_end = ds.attrs["release_time_s"], float(ds["t_pose"].values[-1])
+        assert live.timeline.geometry.release.time_s == t_release == 300.0
+        deadline = time.time() + 10.0
+        while (live.player._rendered_t != t_end or live.player.scene.release is None) and time.time() < deadline:
+            time.sleep(0.05)
+        assert live.player._rendered_t == t_end > t_release and live.player.render_errors == 0
+        assert not node(live, "/world/mmet/tether").visible                  # the tether is cut
+        assert not node(live, "/world/orbit").visible                        # the CoM's orbit gives way
+        playback = ResultsViewer(results.save(tmp_path / "release.nc"), port=0, start=False)
+        try:
+            for body in RELEASE_BODIES:
+                orbit = node(live, f"/world/release/orbit_{body}")
+                assert orbit.visible, body
+                np.testing.assert_array_equal(orbit.points, node(playback, f"/world/release/orbit_{body}").points)
+                radii = np.linalg.norm(np.asarray(orbit.points, float) * SCENE_UNIT_M, axis=1)
+                assert radii.min() == pytest.approx(ds.attrs[f"release_{body}_r_per_m"], rel=1e-6)
+                assert radii.max() == pytest.approx(ds.attrs[f"release_{body}_r_apo_m"], rel=1e-6)
+        finally:
+            playback.close()
+        cut = f"released at t = {t_release:,.1f} s"      # the read-out refreshes at 10 Hz: wait for one
+        while cut not in live.player.gui_readout.content.replace("**", "") and time.time() < deadline:
+            time.sleep(0.05)
+        assert cut in live.player.gui_readout.content.replace("**", ""), live.player.gui_readout.content
+
+
+def test_live_release_on_a_condition_streams_the_search_up_to_the_cut():
+    """A ψ-condition release: the search runs past its event and the approach re-runs are not streamed;
+    the viewer still holds one time axis through the cut, every pose sample as the merged results store
+    it (truth: the results of the same run without a caller, bit-identical)."""
+    mmet_mb = pytest.importorskip("mmet_mb")
+    from mmet_mb.release import ReleaseWhen, simulate_with_release
+    from mmet_mb.results import static_dataset
+    params, condition = mmet_mb.Parameters(), ReleaseWhen(psi=0.0, theta_window=(-math.pi, math.pi))
+
+    def release_run(on_chunk=None):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")       # payload 2's low perigee: not what is tested here
+            return simulate_with_release("dumbbell_mmet", params, orbits=1.0, release=condition, after_orbits=0.1,
+                                         on_chunk=on_chunk).ds
+
+    with LiveViewer(static_dataset(mmet_mb.build("dumbbell_mmet", params)), port=0) as live:
+        ds = release_run(live.push)
+        plain = release_run()
+        for name in ("t", "t_pose", "body_position"):
+            np.testing.assert_array_equal(ds[name].values, plain[name].values, err_msg=name)
+        poses = live.timeline.poses.view()
+        np.testing.assert_array_equal(poses["t_pose"], ds["t_pose"].values)
+        np.testing.assert_array_equal(poses["body_position"], ds["body_position"].transpose("t_pose", "body", "xyz").values)
+        assert live.timeline.geometry.release.time_s == ds.attrs["release_time_s"] and live.push_errors == 0
+
+
+def test_ring_buffer_drops_samples_past_the_cut_and_old_views_stay_valid():
+    """A release search runs past its event: the live timeline forgets the tethered samples after it."""
+    ring = RingBuffer(8, "t")
+    ring.append({"t": np.arange(6.0), "x": np.arange(6.0) * 10})
+    old = ring.view()
+    ring.drop_after(3.5)
+    assert list(ring.view()["t"]) == [0.0, 1.0, 2.0, 3.0]
+    ring.append({"t": np.array([3.0, 4.25, 5.0]), "x": np.array([-1.0, -2.0, -3.0])})   # 3.0 repeats: dropped
+    assert list(ring.view()["t"]) == [0.0, 1.0, 2.0, 3.0, 4.25, 5.0]
+    assert list(ring.view()["x"]) == [0.0, 10.0, 20.0, 30.0, -2.0, -3.0]
+    assert list(old["x"]) == [0.0, 10.0, 20.0, 30.0, 40.0, 50.0]          # a view handed out before is intact
+
+
 def test_escape_orbit_from_release_attributes_is_an_open_branch():
     """A hyperbolic payload (e = 1.2) gives an open conic through its perigee; a body with missing
     elements is left out."""

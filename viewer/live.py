@@ -7,6 +7,10 @@ buffer under a lock, so it costs microseconds; rendering runs on the viewer's ow
 thread at a steady frame rate. Browsers may come and go: neither a closed tab nor a
 rendering error reaches the simulation.
 
+A release run streams the same way (``simulate_with_release(..., on_chunk=live.push)``, what
+``mmet-mb live --release-at-time T`` wires up): at the cut the tether hides and the new orbits
+appear, as in playback (:class:`viewer.ring.LiveTimeline`).
+
     from mmet_mb import build, simulate
     from mmet_mb.results import static_dataset
     scene = build("discrete_flexible")
@@ -18,7 +22,7 @@ rendering error reaches the simulation.
 from __future__ import annotations
 
 import logging
-from typing import Any
+from typing import Any, Callable
 
 from .data import as_dataset, geometry_from_dataset
 from .playback import Player
@@ -83,20 +87,26 @@ class LiveViewer:
         self.close()
 
 
-def run_live(scene: Any, orbits: float, *, host: str = DEFAULT_HOST, port: int = DEFAULT_PORT,
-             max_frames: int = 2000, keep_serving: bool = True, **simulate_kwargs: Any):
+def run_live(scene: Any, orbits: float | None = None, *, host: str = DEFAULT_HOST, port: int = DEFAULT_PORT,
+             max_frames: int = 2000, keep_serving: bool = True, run: Callable[[Callable], Any] | None = None,
+             **simulate_kwargs: Any):
     """Simulate ``scene`` for ``orbits`` while streaming it (what ``mmet-mb live`` calls).
 
-    Returns the results of ``mmet_mb.simulation.simulate``; with ``keep_serving`` the viewer
-    stays up after the run until Ctrl-C.
+    ``run(on_chunk)``: another run of the same scene to stream instead, e.g. a release run
+    (``mmet_mb.release.simulate_with_release(..., on_chunk=on_chunk)``, which the CLI passes: the viewer
+    does not import the release package); ``scene`` then gives the static part only.
+    Returns the run's results; with ``keep_serving`` the viewer stays up after the run until Ctrl-C.
     """
     from mmet_mb.results import static_dataset
     from mmet_mb.simulation import simulate
 
+    if run is None:
+        def run(on_chunk):
+            return simulate(scene, orbits, on_chunk=on_chunk, **simulate_kwargs)
     live = LiveViewer(static_dataset(scene), host=host, port=port, max_frames=max_frames)
     print(f"mmet-mb live viewer: {live.url}", flush=True)
     try:
-        results = simulate(scene, orbits, on_chunk=live.push, **simulate_kwargs)
+        results = run(live.push)
     except BaseException:
         live.close()
         raise

@@ -126,6 +126,7 @@ class Player(Controls):
         self._dirty = True
         self._seen_version = -1
         self._rendered_t: float | None = None
+        self._readout_t: float | None = None      # the time the read-out shows
         self._period_s = self.geometry.orbital_period_s
         self._timers = {k: _Every(hz) for k, hz in
                         (("readout", READOUT_HZ), ("slider", SLIDER_HZ), ("plots", PLOTS_HZ),
@@ -202,6 +203,9 @@ class Player(Controls):
             t = self.t
             new_data = self.source.version != self._seen_version
             if not (self._dirty or new_data or t != self._rendered_t):
+                # The read-out is rate-limited: once nothing moves (a live run has ended), one more
+                # frame brings it to the time drawn.
+                self._dirty = self._readout_t != t
                 return False
             force = self._dirty
             self._dirty = False
@@ -216,6 +220,9 @@ class Player(Controls):
             return
         now = time.perf_counter()
         self._read_settings()
+        if self.source.geometry.release is not None and self.scene.release is None:   # live: the cut came
+            self.geometry = self.source.geometry
+            self.scene.set_release(self.geometry.release)
         pose = self.source.pose_at(t)
         if not self._camera_has_data:
             self._camera_has_data = True
@@ -259,6 +266,7 @@ class Player(Controls):
                 values["R"] = float(np.linalg.norm(pose.com_m))
             extra = release_lines(self.geometry.release, t, self._period_s) if self.geometry.release else ()
             self.gui_readout.content = readout_markdown(t, self._period_s, values, extra)
+            self._readout_t = t
         if self.show_plots and self._timers["plots"].due(now, force or self.plots is None):
             self._update_plots(t, rng)
         self._rendered_t = t

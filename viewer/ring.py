@@ -10,11 +10,12 @@ valid after the lock is released: the renderer holds the lock for microseconds o
 
 from __future__ import annotations
 
+import dataclasses
 import threading
 
 import numpy as np
 
-from .data import Geometry
+from .data import Geometry, release_from_attrs
 from .timeline import Pose, Timeline
 
 
@@ -64,6 +65,17 @@ class RingBuffer:
             arr[self._end: self._end + n] = cols[k] if k in cols else np.nan
         self._end += n
 
+    def drop_after(self, t: float) -> None:
+        """Forget the samples after time t (into fresh arrays, so views handed out earlier stay intact)."""
+        if not len(self):
+            return
+        window = self.view()
+        keep = int(np.searchsorted(window[self.time_key], t, side="right"))
+        fresh = self._allocate(self._store)
+        for k, arr in fresh.items():
+            arr[:keep] = window[k][:keep]
+        self._store, self._start, self._end = fresh, 0, keep
+
     def _allocate(self, like: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
         return {k: np.empty((2 * self.capacity,) + v.shape[1:]) for k, v in like.items()}
 
@@ -74,7 +86,12 @@ class RingBuffer:
 
 class LiveTimeline:
     """A :class:`Timeline` over ring buffers, safe to read from the render thread while
-    :meth:`append_chunk` runs on the simulation thread."""
+    :meth:`append_chunk` runs on the simulation thread.
+
+    A release run (``mmet_mb.release.simulate_with_release(..., on_chunk=...)``) streams the free flight
+    with ``release``, the release attributes: the first such chunk sets ``geometry.release`` (the player
+    then draws the new orbits, as playback does) and drops the tethered samples past the cut (a release
+    search runs past its event by up to one chunk)."""
 
     POSE_KEYS = ("t_pose", "body_position", "body_quaternion", "tether_position")
 
@@ -96,7 +113,14 @@ class LiveTimeline:
             if arr.ndim >= 1 and arr.shape[0] == t.size and arr.dtype.kind in "fiu":
                 series[k] = arr
         poses = {k: chunk[k] for k in self.POSE_KEYS if k in chunk and chunk[k] is not None}
+        release = None
+        if isinstance(chunk.get("release"), dict) and self.geometry.release is None:
+            release = release_from_attrs(chunk["release"], self.geometry.mu, "live release")
         with self.lock:
+            if release is not None:
+                self.geometry = dataclasses.replace(self.geometry, release=release)
+                self.poses.drop_after(release.time_s)
+                self.series.drop_after(release.time_s)
             if t.size and "r_com" in series and "v_com" in series:
                 self.series.append(series)
             if "t_pose" in poses and "body_position" in poses and "body_quaternion" in poses and len(poses["t_pose"]):

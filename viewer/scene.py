@@ -111,17 +111,23 @@ class MmetScene:
                                       font_screen_scale=1.0, depth_test=False, anchor="bottom-center")
         self.ghost: SystemNodes | None = None
         self.ghost_orbit = None
-        self.release = geometry.release
+        self.release = None
         self.release_orbits: dict[str, viser.SceneNodeHandle] = {}
         self.release_fade_s = RELEASE_FADE_ORBITS * (geometry.orbital_period_s or 8000.0)
-        if self.release is not None:
-            self.release_frame = scene.add_frame("/world/release", show_axes=False)
-            for orbit in self.release.orbits:
-                self.release_orbits[orbit.body] = scene.add_spline_catmull_rom(
-                    f"/world/release/orbit_{orbit.body}", points=orbit.points_m / SCENE_UNIT_M, closed=orbit.closed,
-                    color=RELEASE_ORBIT_COLOURS.get(orbit.body, (190, 190, 190)), thickness=2.0,
-                    thickness_units="screen", segments=1024, visible=False)
+        if geometry.release is not None:
+            self.set_release(geometry.release)
         self.layout: ChainLayout | None = None   # set by the player from the run's first pose
+
+    def set_release(self, release) -> None:
+        """The new orbits' nodes (hidden until the time is past the cut); live mode calls it at the cut."""
+        self.release = release
+        scene = self.server.scene
+        self.release_frame = scene.add_frame("/world/release", show_axes=False)
+        for orbit in release.orbits:
+            self.release_orbits[orbit.body] = scene.add_spline_catmull_rom(
+                f"/world/release/orbit_{orbit.body}", points=orbit.points_m / SCENE_UNIT_M, closed=orbit.closed,
+                color=RELEASE_ORBIT_COLOURS.get(orbit.body, (190, 190, 190)), thickness=2.0,
+                thickness_units="screen", segments=1024, visible=False)
 
     def released(self, t: float) -> bool:
         """True once t is past the cut of a release run (at the cut itself the tether still holds)."""

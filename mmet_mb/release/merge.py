@@ -23,6 +23,23 @@ def _zero(name: str) -> bool:
     return name.startswith("P_") or name == "E_elastic"
 
 
+def bodies_in_layout(bodies: list, flying: list, flying_mass_kg: np.ndarray, position: np.ndarray,
+                     quaternion: np.ndarray, last_quaternion: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The free flight's (n, flying, 3|4) poses in the tethered run's body layout (n, bodies, 3|4): a massless
+    marker (not flying) follows the CoM of the flying bodies and keeps its last orientation ``last_quaternion``
+    (bodies, 4). Used by :func:`merge` and by the live stream (:mod:`mmet_mb.release.stream`)."""
+    n = position.shape[0]
+    out_position, out_quaternion = np.empty((n, len(bodies), 3)), np.empty((n, len(bodies), 4))
+    for j, body in enumerate(bodies):
+        if body in flying:
+            k = flying.index(body)
+            out_position[:, j], out_quaternion[:, j] = position[:, k], quaternion[:, k]
+        else:
+            out_position[:, j] = np.einsum("b,nbi->ni", flying_mass_kg, position) / flying_mass_kg.sum()
+            out_quaternion[:, j] = last_quaternion[j]
+    return out_position, out_quaternion
+
+
 def merge(pre: Results, post: Results, t_release: float, scene: Scene, summary: dict, after: float) -> Results:
     a, b = pre.ds, post.ds
     n_post, np_post = b.sizes["t"] - 1, b.sizes["t_pose"] - 1       # the first post sample repeats the release
@@ -50,20 +67,13 @@ def merge(pre: Results, post: Results, t_release: float, scene: Scene, summary: 
         if "t" in b[name].dims and name not in ds:
             values = b[name].values
             ds[name] = (b[name].dims, np.concatenate([np.full((a.sizes["t"],) + values.shape[1:], np.nan), values[1:]]))
-    bodies = list(a["body"].values)
-    flying = list(b["body"].values)
-    for name in ("body_position", "body_quaternion"):
+    positions, quaternions = bodies_in_layout(
+        list(a["body"].values), list(b["body"].values), b["body_mass"].values,
+        b["body_position"].transpose("t_pose", "body", "xyz").values[1:],
+        b["body_quaternion"].transpose("t_pose", "body", "wxyz").values[1:],
+        a["body_quaternion"].transpose("t_pose", "body", "wxyz").values[-1])
+    for name, post_values in (("body_position", positions), ("body_quaternion", quaternions)):
         pre_values = a[name].transpose("t_pose", "body", ...).values
-        post_values = np.empty((np_post,) + pre_values.shape[1:])
-        for j, body in enumerate(bodies):
-            if body in flying:
-                post_values[:, j] = b[name].sel(body=body).transpose("t_pose", ...).values[1:]
-            elif name == "body_position":      # massless marker: follows the CoM of the flying bodies
-                m = b["body_mass"].values
-                positions = b["body_position"].transpose("t_pose", "body", "xyz").values[1:]
-                post_values[:, j] = np.einsum("b,nbi->ni", m, positions) / m.sum()
-            else:
-                post_values[:, j] = pre_values[-1, j]
         ds[name] = (("t_pose", "body", a[name].dims[-1]), np.concatenate([pre_values, post_values]), dict(a[name].attrs))
     if "tether_position" in a:
         values = a["tether_position"].transpose("t_pose", "tether_point", "xyz").values

@@ -24,6 +24,7 @@ from .condition import TWO_PI, ReleaseAt, ReleaseNotFound, ReleaseWhen, check_co
 from .cut import release_bodies
 from .merge import merge
 from .search import CrossingSearch
+from .stream import FreeFlightChunks, Tee
 from .summary import ReentryWarning, body_groups, prepare, summarise_release, two_body_observables
 
 MAX_AFTER_ORBITS = 100.0          # cap of after_orbits="longest"
@@ -37,7 +38,7 @@ def simulate_with_release(model_or_scene_factory: str | SceneFactory, params: Pa
                           after_orbits: float | str = 1.0, *, build_options: dict | None = None,
                           max_step_s: float | None = None, after_max_step_s: float | None = None,
                           progress: bool | None = None, restart_every_orbits: float | str | None = "auto",
-                          psi_tolerance_rad: float = 1e-9, warn: bool = True) -> Results:
+                          psi_tolerance_rad: float = 1e-9, warn: bool = True, on_chunk=None) -> Results:
     """Simulate a model, cut the tether at the release and follow the free bodies (see the package doc).
 
     ``model_or_scene_factory``: a model name (built with ``build(name, params, **build_options)``) or a
@@ -50,6 +51,10 @@ def simulate_with_release(model_or_scene_factory: str | SceneFactory, params: Pa
     5 s). ``restart_every_orbits``: checkpoint spacing in phase A ("auto": max(1, orbits/20); None:
     phase B starts again from t = 0). ``psi_tolerance_rad``: residual in ψ at t* above which one
     refinement step is taken. ``warn``: issue :class:`ReentryWarning` for low perigees.
+    ``on_chunk(chunk)``: called with every chunk of the run before the cut (for :class:`ReleaseWhen`, the
+    search's: it runs past the event by up to one chunk; the approach re-runs are not streamed) and of the
+    free flight, whose times continue from the cut and whose chunks carry ``release``, the release attributes
+    (see :mod:`mmet_mb.release.stream`); returning False stops the run (before the cut: a :class:`MmetError`).
     """
     params = validate(params if params is not None else Parameters())
     phases = _Phases(_factory(model_or_scene_factory, build_options), params, max_step_s, progress)
@@ -59,18 +64,18 @@ def simulate_with_release(model_or_scene_factory: str | SceneFactory, params: Pa
         _after_span(after_orbits, {}, params.orbit.period_s)     # a bad span fails before any simulation
     if isinstance(release, ReleaseAt):
         t_release = _release_time(release, orbits, params.orbit.period_s)
-        pre, scene = phases.approach(t_release)
+        pre, scene = phases.approach(t_release, on_chunk=on_chunk)
         info = dict(release_kind="time", release_condition=f"t = {t_release:.12g} s")
     elif isinstance(release, ReleaseWhen):
         check_condition(release)
         if orbits is None:
             raise ParameterError("a release condition needs orbits: the longest pre-release span to search (Tn)")
         every = _restart_every(restart_every_orbits, orbits)
-        pre, scene, info = _search_and_approach(phases, orbits, release, every, psi_tolerance_rad)
+        pre, scene, info = _search_and_approach(phases, orbits, release, every, psi_tolerance_rad, on_chunk)
     else:
         raise ParameterError("release must be given: ReleaseAt(time_s=...) or ReleaseWhen(psi=..., theta_window=...)")
     return _free_flight(params, pre, scene, info, after_orbits, after_max_step_s=after_max_step_s,
-                        progress=progress, warn=warn)
+                        progress=progress, warn=warn, on_chunk=on_chunk)
 
 
 @dataclass(frozen=True)
@@ -87,14 +92,14 @@ class _Phases:
         overwrites a scene's initial values, so a fresh build (or a checkpoint) is the way back to t = 0."""
         return prepare(self.factory(self.params))
 
-    def approach(self, t_end: float, resume: str | None = None) -> tuple[Results, Scene]:
+    def approach(self, t_end: float, resume: str | None = None, on_chunk=None) -> tuple[Results, Scene]:
         """Phase B: a fresh scene simulated to exactly ``t_end`` (the last interval is a partial one ending
         there), from the start or from the checkpoint ``resume``; t_end = 0 is the initial state."""
         scene = self.scene()
         if t_end == 0.0:
             return initial_results(scene), scene
         results = simulate(scene, t_end / self.params.orbit.period_s, max_step_s=self.max_step_s,
-                           progress=self.progress, resume=resume)
+                           progress=self.progress, resume=resume, on_chunk=on_chunk)
         if results.ds.attrs.get("status") != "complete":
             raise MmetError(f"the pre-release run stopped early: {results.ds.attrs.get('status_reason', '')}")
         return results, scene
@@ -127,7 +132,7 @@ def _restart_every(restart_every_orbits, orbits: float) -> float | None:
 
 
 def _search_and_approach(phases: _Phases, orbits: float, condition: ReleaseWhen, every: float | None,
-                         tolerance: float) -> tuple[Results, Scene, dict]:
+                         tolerance: float, on_chunk=None) -> tuple[Results, Scene, dict]:
     """Phase A (search up to ``orbits``), then B to the event, refined once if ψ misses by > ``tolerance``."""
     scene_a = phases.scene()
     if not scene_a.payloads:
@@ -138,10 +143,14 @@ def _search_and_approach(phases: _Phases, orbits: float, condition: ReleaseWhen,
         ckpt = os.path.join(tmp, "phase_a.checkpoint") if every else None
         safe = os.path.join(tmp, "before_event.checkpoint") if every else None
         search = CrossingSearch(condition, normal, ckpt, safe)
-        searched = simulate(scene_a, orbits, max_step_s=phases.max_step_s, progress=phases.progress, on_chunk=search,
+        tee = Tee(search, on_chunk)
+        searched = simulate(scene_a, orbits, max_step_s=phases.max_step_s, progress=phases.progress, on_chunk=tee,
                             checkpoint=Checkpoint(ckpt, every) if every else None)
         if searched.ds.attrs.get("status") == "interrupted":
             raise KeyboardInterrupt
+        if tee.caller_stopped:
+            raise MmetError(f"the release search was stopped by on_chunk at t = {float(searched.t[-1]):.6g} s, "
+                            "before the cut")
         search.finish()
         if search.event is None:
             raise ReleaseNotFound(f"release condition ({condition.describe()}) not met within Tn = {orbits:g} "
@@ -175,7 +184,7 @@ def _psi_residual(scene: Scene, t: float, target: float) -> tuple[float, float, 
 
 
 def _free_flight(params: Parameters, pre: Results, scene: Scene, info: dict, after_orbits, *, after_max_step_s,
-                 progress, warn: bool) -> Results:
+                 progress, warn: bool, on_chunk=None) -> Results:
     """Phase C: the summary at the cut, every body flying free for the span, one merged Results."""
     t_release = float(pre.t[-1])
     states = current_states(scene, t_release)
@@ -186,7 +195,9 @@ def _free_flight(params: Parameters, pre: Results, scene: Scene, info: dict, aft
     install_environment(flight)          # the same J2 and drag as before the cut (nothing when off)
     flight.extra_observables.append(two_body_observables(*body_groups(scene), params.orbit.mu))
     watch = _SurfaceWatch([b.name for b in flight.bodies], params.orbit.earth_radius_m, t_release)
-    post = simulate(flight, after, max_step_s=after_max_step_s, progress=progress, on_chunk=watch)
+    stream = None if on_chunk is None else FreeFlightChunks(on_chunk, t_release, pre.ds, [b.name for b in flight.bodies],
+                                                            [b.mass_kg for b in flight.bodies], dict(summary))
+    post = simulate(flight, after, max_step_s=after_max_step_s, progress=progress, on_chunk=Tee(watch, stream))
     summary["after_surface_crossings"] = watch.text()
     if watch.first and warn:
         warnings.warn(f"released bodies passed below the Earth's surface (first pose sample below): {watch.text()}",
