@@ -96,7 +96,8 @@ def make_results_dataset(orbits: float = 0.05, samples_per_orbit: int = 400, pos
                     + ["2:rim"] + [f"2:m{i}" for i in range(N + 1, 2 * N + 1)] + ["2:payload"])
     subspan = np.array([1] * (N + 2) + [2] * (N + 2))
 
-    k_axial = 113e9 * math.pi * (0.005**2 - 0.0025**2) / L0
+    tether = Parameters().tether                       # E·A from the one home of the defaults
+    k_axial = tether.youngs_modulus_Pa * tether.area_m2 / L0
     tension = k_axial * np.maximum(L1 - L0, L2 - L0)
     data = {
         "R": (("t",), np.linalg.norm(r_com, axis=1)),
