@@ -3,15 +3,16 @@
 Values from the thesis (Chen 2010, ch. 1) are marked *thesis*; all others are *project defaults*
 (docs/model.md §2), chosen for physical plausibility because the thesis' Appendix C is not available.
 The control gains and why they are what they are: docs/model.md §5.5.
-Every field's unit is in its metadata (``unit``) and in the field comment. Validation happens once,
-at the edge (:func:`validate`); the core trusts a validated :class:`Parameters`.
+Every field's unit is in its metadata (``unit``) and in the field comment, with its allowed range.
+Validation happens once, at the edge (:func:`mmet_mb.validation.validate`, rules in docs/model.md §2.6);
+the core trusts a validated :class:`Parameters`. Reading TOML and ``section.key`` settings:
+:mod:`mmet_mb.parameter_input`.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -19,19 +20,14 @@ from typing import Any
 import tomli_w
 
 from .orbit import period as kepler_period
-from .errors import ParameterError
+from .parameter_input import RETIRED_PARAMETERS, field_of, load_dict, parse_toml, read_toml, set_parameter
+from .validation import check_number, validate
 
 INF = math.inf
 REENTRY_MARGIN_M = 100e3   # lowest safe perigee altitude: the start orbit's check and the released bodies' re-entry check
 # The viewers' server address: this machine only, since the viewer has no authentication.
 VIEWER_HOST = "127.0.0.1"
 VIEWER_PORT = 8080
-# Parameters that existed once and are accepted, and ignored, with one of these values so that older
-# results files and parameter files still load; any other value is an error naming the reason.
-RETIRED_PARAMETERS = {
-    "solver.method": (("auto", "RK44"),
-                      "every model is integrated by explicit RK44 at a fixed step (docs/model.md §7.1)"),
-}
 
 
 def _p(default, unit: str, low=None, high=None, *, low_open=False, high_open=False, choices=None, doc=""):
@@ -260,21 +256,12 @@ class Parameters:
         return tomli_w.dumps(self.to_dict())
 
     def save_toml(self, path: str | Path) -> None:
-        Path(path).write_text(self.to_toml())
+        Path(path).write_text(self.to_toml(), encoding="utf-8")
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> "Parameters":
         """Build from nested dicts (missing entries keep their defaults); validates."""
-        params = cls()
-        for section_name, values in data.items():
-            if section_name not in _SECTIONS:
-                raise ParameterError(f"unknown parameter section [{section_name}]; allowed: {', '.join(_SECTIONS)}")
-            if not isinstance(values, dict):
-                raise ParameterError(f"[{section_name}] must be a table of parameters")
-            for key, value in values.items():
-                set_parameter(params, f"{section_name}.{key}", value, validate_now=False)
-        validate(params)
-        return params
+        return load_dict(cls(), data)
 
     @classmethod
     def from_toml(cls, path: str | Path) -> "Parameters":
@@ -282,123 +269,10 @@ class Parameters:
 
     @classmethod
     def from_toml_string(cls, text: str) -> "Parameters":
-        return cls.from_dict(tomllib.loads(text))
+        return cls.from_dict(parse_toml(text))
 
 
-_SECTIONS = {f.name: f.type for f in dataclasses.fields(Parameters)}
 _SECTION_CLASSES = {f.name: f.default_factory for f in dataclasses.fields(Parameters)}
-
-
-def read_toml(path: str | Path, what: str) -> dict[str, Any]:
-    """A TOML file as a dict, with a one-line ParameterError naming ``what`` and the file."""
-    path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as err:
-        raise ParameterError(f"cannot read {what} {path}: {err.strerror or err}") from None
-    try:
-        return tomllib.loads(text)
-    except tomllib.TOMLDecodeError as err:
-        raise ParameterError(f"{what} {path} is not valid TOML: {err}") from None
-
-
-def _field_of(section, key: str, section_name: str):
-    for f in dataclasses.fields(section):
-        if f.name == key:
-            return f
-    allowed = ", ".join(f.name for f in dataclasses.fields(section))
-    raise ParameterError(f"unknown parameter {section_name}.{key}; allowed in [{section_name}]: {allowed}")
-
-
-def set_parameter(params: Parameters, dotted: str, value, *, validate_now: bool = True) -> None:
-    """Set ``section.key`` (e.g. ``"tether.length_m"``) with type coercion; validates unless told not to."""
-    section_name, _, key = dotted.partition(".")
-    if section_name not in _SECTIONS or not key:
-        raise ParameterError(f"unknown parameter {dotted!r}; write it as section.key, sections: {', '.join(_SECTIONS)}")
-    if dotted in RETIRED_PARAMETERS:
-        accepted, reason = RETIRED_PARAMETERS[dotted]
-        if value in accepted:
-            return
-        raise ParameterError(f"{dotted} = {value!r} is not available: {reason}")
-    section = getattr(params, section_name)
-    f = _field_of(section, key, section_name)
-    setattr(section, key, _coerce(value, getattr(section, key), f"{section_name}.{key}"))
-    if validate_now:
-        validate(params)
-
-
-def _coerce(value, current, name: str):
-    """Coerce a TOML/CLI value to the type of the current default, with a one-line error."""
-    try:
-        if isinstance(current, bool):
-            if isinstance(value, str):
-                if value.lower() in ("true", "1", "yes", "on"):
-                    return True
-                if value.lower() in ("false", "0", "no", "off"):
-                    return False
-                raise ValueError
-            if not isinstance(value, (bool, int)):
-                raise ValueError
-            return bool(value)
-        if isinstance(current, int):
-            if isinstance(value, str):
-                value = float(value)           # "1e3" is a valid integer spelling on the command line
-            if isinstance(value, bool) or (isinstance(value, float) and not value.is_integer()):
-                raise ValueError
-            return int(value)
-        if isinstance(current, float):
-            if isinstance(value, bool):
-                raise ValueError
-            return float(value)
-        if isinstance(current, list):
-            if isinstance(value, str):
-                value = [v for v in value.split(",") if v.strip()]
-            return [float(v) for v in value]
-        if isinstance(current, str):
-            if not isinstance(value, str):
-                raise ValueError
-            return value
-    except (TypeError, ValueError):
-        kind = type(current).__name__ if not isinstance(current, list) else "list of numbers"
-        raise ParameterError(f"{name} = {value!r} is not a valid {kind}") from None
-    return value
-
-
-def _range_text(meta) -> str:
-    lo, hi = meta["low"], meta["high"]
-    left = "(" if meta["low_open"] or lo is None else "["
-    right = ")" if meta["high_open"] or hi is None else "]"
-    lo_text = "-inf" if lo is None else f"{lo:g}"
-    hi_text = "inf" if hi is None else f"{hi:g}"
-    return f"{left}{lo_text}, {hi_text}{right}"
-
-
-def validate(params: Parameters) -> Parameters:
-    """Check every field's range and the physical consistency; raise ParameterError (one line)."""
-    for section_name in _SECTIONS:
-        section = getattr(params, section_name)
-        for f in dataclasses.fields(section):
-            value, meta, name = getattr(section, f.name), f.metadata, f"{section_name}.{f.name}"
-            if meta.get("choices"):
-                if value not in meta["choices"]:
-                    raise ParameterError(f"{name} = {value!r} is not allowed; choose one of {', '.join(meta['choices'])}")
-                continue
-            for v in value if isinstance(value, list) else [value]:
-                _check_number(name, v, meta)
-    _validate_physics(params)
-    return params
-
-
-def _check_number(name: str, v, meta) -> None:
-    if isinstance(v, bool) or not isinstance(v, (int, float)):
-        return
-    lo, hi = meta.get("low"), meta.get("high")
-    bad = not math.isfinite(v)
-    bad |= lo is not None and (v < lo or (meta["low_open"] and v == lo))
-    bad |= hi is not None and (v > hi or (meta["high_open"] and v == hi))
-    if bad:
-        unit = f" {meta['unit']}" if meta["unit"] not in ("", "1") else ""
-        raise ParameterError(f"{name} = {v!r}{unit} is outside the allowed range {_range_text(meta)}")
 
 
 def check_range(dotted: str, value: float, name: str | None = None) -> float:
@@ -406,30 +280,9 @@ def check_range(dotted: str, value: float, name: str | None = None) -> float:
     one-line ParameterError. ``name`` is what the message calls the value (default ``dotted``): a class
     that takes a parameter as an argument checks it here, against the one stated range."""
     section_name, _, key = dotted.partition(".")
-    f = _field_of(_SECTION_CLASSES[section_name], key, section_name)
-    _check_number(name or dotted, float(value), f.metadata)
+    f = field_of(_SECTION_CLASSES[section_name], key, section_name)
+    check_number(name or dotted, float(value), f.metadata)
     return float(value)
-
-
-def _validate_physics(p: Parameters) -> None:
-    t, o = p.tether, p.orbit
-    if t.inner_radius_m >= t.outer_radius_m:
-        raise ParameterError(f"tether.inner_radius_m = {t.inner_radius_m!r} must be smaller than "
-                             f"tether.outer_radius_m = {t.outer_radius_m!r}")
-    positions = p.discretisation.positions
-    if positions:
-        if any(not 0.0 < x < 1.0 for x in positions) or sorted(positions) != positions or len(set(positions)) != len(positions):
-            raise ParameterError("discretisation.positions must be strictly increasing fractions in the open range (0, 1)")
-    reach_m = p.motor.radius_m + t.length_m + p.payload.length_m
-    floor_m = o.reentry_floor_m
-    if o.perigee_radius_m - reach_m < floor_m:
-        raise ParameterError(
-            f"orbit.perigee_radius_m = {o.perigee_radius_m:g} m puts a body below the Earth's surface + "
-            f"{REENTRY_MARGIN_M / 1e3:g} km: "
-            f"allowed range is > {floor_m + reach_m:g} m for this tether reach of {reach_m:g} m")
-    spo, pspo = p.solver.samples_per_orbit, p.solver.pose_samples_per_orbit
-    if spo % pspo:
-        raise ParameterError(f"solver.pose_samples_per_orbit = {pspo} must divide solver.samples_per_orbit = {spo}")
 
 
 def subspan_positions(p: Parameters) -> list[float]:
@@ -438,3 +291,9 @@ def subspan_positions(p: Parameters) -> list[float]:
         return list(p.discretisation.positions)
     n = p.discretisation.points_per_subspan
     return [(i + 1) / (n + 1) for i in range(n)]
+
+
+__all__ = ["Parameters", "OrbitParams", "PayloadParams", "MotorParams", "TetherParams", "DiscretisationParams",
+           "InitialParams", "SolverParams", "ControlParams", "EnvironmentParams", "REENTRY_MARGIN_M",
+           "RETIRED_PARAMETERS", "VIEWER_HOST", "VIEWER_PORT", "check_range", "read_toml", "set_parameter",
+           "subspan_positions", "validate"]

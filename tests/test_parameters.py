@@ -84,3 +84,54 @@ def test_solver_method_is_retired_but_old_files_still_load(tmp_path):
 def test_reentry_floor_is_the_earth_radius_plus_100_km():
     o = Parameters().orbit
     assert o.reentry_floor_m == o.earth_radius_m + 100e3
+
+
+def test_non_utf8_parameter_file_is_one_line_error(tmp_path):
+    """Issue 13: a parameter TOML with a Latin-1 comment gave a UnicodeDecodeError traceback."""
+    path = tmp_path / "latin1.toml"
+    path.write_bytes("# Längen in Metern\n[tether]\nlength_m = 20e3\n".encode("latin-1"))
+    with pytest.raises(ParameterError) as err:
+        Parameters.from_toml(path)
+    message = str(err.value)
+    assert "\n" not in message
+    assert "not UTF-8" in message and "line 1" in message and "0xe4" in message and str(path) in message
+
+
+@pytest.mark.parametrize("text, words", [
+    ("[payload]\nmass_kg = nan\n", ["payload.mass_kg = nan", "(0, inf)"]),
+    ("[payload]\nmass_kg = inf\n", ["payload.mass_kg = inf", "allowed range"]),
+    ("[initial]\nspin_rate_ratio = -inf\n", ["initial.spin_rate_ratio = -inf", "[-10000, 10000]"]),
+    ("[payload]\nmass_kg = " + "9" * 400 + "\n", ["payload.mass_kg", "not a valid float"]),
+    ("[payload]\nmass_kg = \"heavy\"\n", ["payload.mass_kg = 'heavy' is not a valid float"]),
+    ("[payload]\nmass_kg = [1.0]\n", ["payload.mass_kg = [1.0] is not a valid float"]),
+    ("[payload]\nmass_kg = { value = 1.0 }\n", ["payload.mass_kg", "not a valid float"]),
+    ("[payload]\nmass_kg = true\n", ["payload.mass_kg = True is not a valid float"]),
+    ("[tether]\ntension_only = 1.5\n", ["tether.tension_only = 1.5 is not a valid bool"]),
+    ("[discretisation]\npoints_per_subspan = inf\n", ["discretisation.points_per_subspan = inf is not a valid int"]),
+    ("[discretisation]\npositions = 0.5\n", ["discretisation.positions = 0.5 is not a valid list of numbers"]),
+    ("[discretisation]\npositions = [true]\n", ["discretisation.positions", "list of numbers"]),
+    ("[discretisation]\npositions = [0.5, nan]\n", ["discretisation.positions = nan"]),
+    ("[motor]\nreaction = 3\n", ["motor.reaction = 3 is not a valid str"]),
+    ("[solver]\nmethod = [\"RK44\"]\n", ["solver.method", "not available"]),
+    ("orbit = 3\n", ["[orbit] must be a table"]),
+    ("[orbit.extra]\nx = 1\n", ["unknown parameter orbit.extra"]),
+    ("[orbit\n", ["not valid TOML"]),
+])
+def test_malformed_toml_values_get_one_line_errors(text, words):
+    """Wrong types, NaN, ±inf and numbers too large for a float: one line naming the parameter."""
+    with pytest.raises(ParameterError) as err:
+        Parameters.from_toml_string(text)
+    message = str(err.value)
+    assert "\n" not in message
+    for word in words:
+        assert word in message
+
+
+@pytest.mark.parametrize("mass_kg", ["1e300", "1e-30", "1e20"])
+def test_payload_mass_that_degenerates_gravity_is_refused(mass_kg):
+    """Issue 13: payload.mass_kg = 1e300 / 1e-30 were accepted, then Exudyn's gravity-connector message and
+    numpy overflow warnings. The allowed range is [1e-6 kg, 1e-9 M_E] (docs/model.md §2.6): with the
+    default Earth mass 5.975e24 kg the upper end is 5.975e15 kg."""
+    with pytest.raises(ParameterError, match=r"^payload.mass_kg .*(allowed range \[1e-06, 5.975e\+15\] kg|"
+                                             r"more than 1e-09 of the Earth's mass \(5.975e\+15 kg\))"):
+        set_parameter(Parameters(), "payload.mass_kg", mass_kg)

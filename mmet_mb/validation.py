@@ -1,0 +1,122 @@
+"""Validation of a parameter set: every field against its declared range, then the physical consistency.
+
+The rules are listed in docs/model.md §2.6. Generic over the parameter dataclasses: a field's allowed
+range and choices live in its metadata (``mmet_mb.parameters._p``), so a new parameter is checked here
+without any change. Every failure is one :class:`ParameterError` line naming the parameter and the
+allowed range or the reason. This module reads a :class:`mmet_mb.parameters.Parameters` through its
+attributes only (it is imported by ``mmet_mb.parameters``, not the other way round).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+from .errors import ParameterError
+
+# The model holds the Earth fixed (its reaction to the bodies is not modelled): every body mass must be
+# negligible against the Earth's. Far below this the products m·v², m·r², μ·m/r² stay well inside the
+# floating-point range (docs/model.md §2.6).
+MAX_BODY_TO_EARTH_MASS = 1e-9
+# The lightest payload or motor: at 1e-6 kg a payload on the default tether has an axial mode of 1.2e4 rad/s
+# (explicit step 2e-4 s); at 1e-30 kg it was 1e16 rad/s (docs/model.md §2.6).
+MIN_BODY_MASS_KG = 1e-6
+
+
+def range_text(meta) -> str:
+    """The allowed range of a field as an interval, e.g. ``(0, inf)`` or ``[0, 1)``."""
+    lo, hi = meta["low"], meta["high"]
+    left = "(" if meta["low_open"] or lo is None else "["
+    right = ")" if meta["high_open"] or hi is None else "]"
+    lo_text = "-inf" if lo is None else f"{lo:g}"
+    hi_text = "inf" if hi is None else f"{hi:g}"
+    return f"{left}{lo_text}, {hi_text}{right}"
+
+
+def check_number(name: str, v, meta) -> None:
+    """A one-line ParameterError if the number ``v`` is not finite or outside the field's range."""
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        return
+    lo, hi = meta.get("low"), meta.get("high")
+    bad = not math.isfinite(v)
+    bad |= lo is not None and (v < lo or (meta["low_open"] and v == lo))
+    bad |= hi is not None and (v > hi or (meta["high_open"] and v == hi))
+    if bad:
+        unit = f" {meta['unit']}" if meta["unit"] not in ("", "1") else ""
+        raise ParameterError(f"{name} = {v!r}{unit} is outside the allowed range {range_text(meta)}")
+
+
+def check_fields(params) -> None:
+    """Every field of every section against its choices or its declared range."""
+    for section_field in dataclasses.fields(params):
+        section_name = section_field.name
+        section = getattr(params, section_name)
+        for f in dataclasses.fields(section):
+            value, meta, name = getattr(section, f.name), f.metadata, f"{section_name}.{f.name}"
+            if meta.get("choices"):
+                if value not in meta["choices"]:
+                    raise ParameterError(f"{name} = {value!r} is not allowed; choose one of {', '.join(meta['choices'])}")
+                continue
+            for v in value if isinstance(value, list) else [value]:
+                check_number(name, v, meta)
+
+
+def validate(params):
+    """Check every field's range and the physical consistency; raise ParameterError (one line)."""
+    check_fields(params)
+    check_consistency(params)
+    return params
+
+
+def check_consistency(p) -> None:
+    """Rules between fields that hold for every model (docs/model.md §2.6)."""
+    t, o = p.tether, p.orbit
+    if t.inner_radius_m >= t.outer_radius_m:
+        raise ParameterError(f"tether.inner_radius_m = {t.inner_radius_m!r} must be smaller than "
+                             f"tether.outer_radius_m = {t.outer_radius_m!r}")
+    positions = p.discretisation.positions
+    if positions:
+        if any(not 0.0 < x < 1.0 for x in positions) or sorted(positions) != positions or len(set(positions)) != len(positions):
+            raise ParameterError("discretisation.positions must be strictly increasing fractions in the open range (0, 1)")
+    _check_orbit(o)
+    reach_m = p.motor.radius_m + t.length_m + p.payload.length_m
+    floor_m = o.reentry_floor_m
+    if o.perigee_radius_m - reach_m < floor_m:
+        raise ParameterError(
+            f"orbit.perigee_radius_m = {o.perigee_radius_m:g} m puts a body below the Earth's surface + "
+            f"{(floor_m - o.earth_radius_m) / 1e3:g} km: "
+            f"allowed range is > {floor_m + reach_m:g} m for this tether reach of {reach_m:g} m")
+    _check_masses(p)
+    spo, pspo = p.solver.samples_per_orbit, p.solver.pose_samples_per_orbit
+    if spo % pspo:
+        raise ParameterError(f"solver.pose_samples_per_orbit = {pspo} must divide solver.samples_per_orbit = {spo}")
+
+
+def _check_orbit(o) -> None:
+    """μ, the orbit's size and its period must be finite numbers (products of fields can overflow)."""
+    if not 0.0 < o.mu < math.inf:
+        raise ParameterError(f"orbit.gravitational_constant · orbit.earth_mass_kg = {o.mu:g} m^3/s^2 must be a "
+                             f"finite positive number")
+    try:
+        period = o.period_s
+    except (OverflowError, ZeroDivisionError):
+        period = math.inf
+    if not 0.0 < period < math.inf:
+        raise ParameterError(f"orbit.perigee_radius_m = {o.perigee_radius_m:g} m with orbit.eccentricity = "
+                             f"{o.eccentricity:g} and μ = {o.mu:g} m^3/s^2 gives no finite orbital period")
+
+
+def _check_masses(p) -> None:
+    """Body masses between MIN_BODY_MASS_KG and MAX_BODY_TO_EARTH_MASS·M_E (the Earth is held fixed)."""
+    heaviest = MAX_BODY_TO_EARTH_MASS * p.orbit.earth_mass_kg
+    tube_kg = p.tether.subspan_mass_kg
+    for name, mass in (("payload.mass_kg", p.payload.mass_kg), ("motor.mass_kg", p.motor.mass_kg),
+                       ("tether.density_kg_m3", tube_kg)):
+        if mass > heaviest:
+            what = f"a sub-span mass of {mass:g} kg" if name.startswith("tether") else f"{mass:g} kg"
+            raise ParameterError(f"{name} gives {what}, more than {MAX_BODY_TO_EARTH_MASS:g} of the Earth's mass "
+                                 f"({heaviest:g} kg): the model holds the Earth fixed")
+    for name, mass in (("payload.mass_kg", p.payload.mass_kg), ("motor.mass_kg", p.motor.mass_kg)):
+        if mass < MIN_BODY_MASS_KG:
+            raise ParameterError(f"{name} = {mass!r} kg is outside the allowed range [{MIN_BODY_MASS_KG:g}, "
+                                 f"{heaviest:g}] kg")
