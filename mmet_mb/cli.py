@@ -136,10 +136,19 @@ def cmd_figures(args) -> int:
             return 0
     if not args.results:
         raise ParameterError("figures needs a results file (or --all, --campbell)")
+    from .figures.thesis import check_parameters
     runs = [Results.load(path) for path in args.results]
-    for results in runs:
-        for p in write_figures(results, args.out):
+    for results in runs:               # every file readable before the first figure is drawn
+        check_parameters(results)
+    for path, results in zip(args.results, runs):
+        skipped = []
+        for p in write_figures(results, args.out, skipped=skipped):
             print(p)
+        if skipped:
+            listed = "; ".join(label if names == (label,) else f"{label} (needs {', '.join(names)})"
+                               for label, names in skipped)
+            print(f"mmet-mb: figures: {path}: skipped {len(skipped)} whose variables are not in the file: {listed}",
+                  file=sys.stderr)
     if len(runs) > 1:
         for p in plot_comparison(runs, args.out):
             print(p)
@@ -179,16 +188,24 @@ def cmd_modes(args) -> int:
     return 0
 
 
+def _check_server_address(args) -> None:
+    """A bad --host/--port is refused in one line before the results are read or the model is built."""
+    from viewer.server import check_address
+    check_address(args.host, args.port)
+
+
 def cmd_view(args) -> int:
     if args.record:
         from viewer.record import record
         print(record(args.results, args.record, fps=args.fps, duration_s=args.duration, ghost=args.other))
         return 0
+    _check_server_address(args)
     from viewer.app import main_view
     return main_view(args.results, host=args.host, port=args.port, other=args.other) or 0
 
 
 def cmd_live(args) -> int:
+    _check_server_address(args)
     from viewer.live import run_live
 
     from .models import build

@@ -132,6 +132,8 @@ class Results:
     @classmethod
     def load(cls, path: str | Path) -> "Results":
         path = Path(path)
+        if path.is_dir():
+            raise ResultsFileError(f"results file {path} is a directory; give a results file such as run.nc")
         if not path.is_file():
             raise ResultsFileError(f"results file {path} does not exist")
         try:

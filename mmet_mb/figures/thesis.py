@@ -13,54 +13,53 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure   # Agg canvas; no pyplot global state
 
-from ..results import Results
+from ..results import Results, ResultsFileError
 from .potential import plot_potential_comparison
 from .release import plot_release_orbits
 
-# Plot quantity → (y label, caption words, transform of the results). A transform gets the Results and
-# returns (x, y) arrays or None when the run lacks the data.
+# Plot quantity → (y label, caption words, transform of the results, variables the transform needs).
+# A transform gets Results holding those variables and returns (x, y) arrays.
 
 
 def _series(name, scale=1.0):
-    return lambda r: (r.orbits, r[name].values * scale) if name in r else None
+    return lambda r: (r.orbits, r[name].values * scale)
 
 
 def _length_ratio(r):
-    if "L1" not in r:
-        return None
-    L0 = r.params.tether.length_m
-    return r.orbits, r["L1"].values / L0
+    return r.orbits, r["L1"].values / r.params.tether.length_m
 
 
 def _psi_ddot(r):
-    if "psi_dot" not in r:
-        return None
     return r.orbits, np.gradient(r["psi_dot"].values, r.t)
 
 
 def _phase(r):
-    return (r["psi"].values, r["psi_dot"].values) if "psi" in r else None
+    return r["psi"].values, r["psi_dot"].values
 
 
 def _error_phase(r):
-    return (r["e"].values, r["ec"].values) if "e" in r else None
+    return r["e"].values, r["ec"].values
 
 
-QUANTITIES = {
-    "psi": ("ψ [rad]", "angular displacement (spin-up)", _series("psi")),
-    "psi_dot": ("ψ̇ [rad/s]", "angular velocity", _series("psi_dot")),
-    "psi_ddot": ("ψ̈ [rad/s²]", "angular acceleration", _psi_ddot),
-    "theta": ("θ [rad]", "true anomaly (elliptical orbit)", _series("theta")),
-    "R": ("R [km]", "distance R of the centre of mass", _series("R", 1e-3)),
-    "alpha": ("α [rad]", "out-of-plane angle", _series("alpha")),
-    "gamma": ("γ [rad]", "rolling angle", _series("gamma")),
-    "L_ratio": ("L1/L0", "stretched length vs static length", _length_ratio),
-    "L_cmd": ("L_cmd [km]", "commanded sub-span length", _series("L_cmd", 1e-3)),
-    "phase": ("ψ̇ [rad/s]", "phase portrait (x: ψ [rad])", _phase),
-    "error_phase": ("ec [rad/s]", "error phase portrait (x: e [rad])", _error_phase),
-    "V": ("V", "Lyapunov function V = s²/2", _series("V")),
-    "V_dot": ("V̇", "time derivative of the Lyapunov function", _series("V_dot")),
-}
+def _plain(name, label, words, scale=1.0):
+    return name, (label, words, _series(name, scale), (name,))
+
+
+QUANTITIES = dict([
+    _plain("psi", "ψ [rad]", "angular displacement (spin-up)"),
+    _plain("psi_dot", "ψ̇ [rad/s]", "angular velocity"),
+    ("psi_ddot", ("ψ̈ [rad/s²]", "angular acceleration", _psi_ddot, ("psi_dot",))),
+    _plain("theta", "θ [rad]", "true anomaly (elliptical orbit)"),
+    _plain("R", "R [km]", "distance R of the centre of mass", 1e-3),
+    _plain("alpha", "α [rad]", "out-of-plane angle"),
+    _plain("gamma", "γ [rad]", "rolling angle"),
+    ("L_ratio", ("L1/L0", "stretched length vs static length", _length_ratio, ("L1",))),
+    _plain("L_cmd", "L_cmd [km]", "commanded sub-span length", 1e-3),
+    ("phase", ("ψ̇ [rad/s]", "phase portrait (x: ψ [rad])", _phase, ("psi", "psi_dot"))),
+    ("error_phase", ("ec [rad/s]", "error phase portrait (x: e [rad])", _error_phase, ("e", "ec"))),
+    _plain("V", "V", "Lyapunov function V = s²/2"),
+    _plain("V_dot", "V̇", "time derivative of the Lyapunov function"),
+])
 
 
 @dataclass(frozen=True)
@@ -149,7 +148,18 @@ def _matches(orbits: float, tn: float) -> bool:
     return abs(orbits - tn) < 1e-6
 
 
+def needed_variables(quantity: str) -> tuple:
+    """The results variables a plot quantity is computed from (a raw observable: itself)."""
+    return QUANTITIES[quantity][3] if quantity in QUANTITIES else (quantity,)
+
+
+def _missing(results: Results, quantity: str) -> list:
+    return [name for name in needed_variables(quantity) if name not in results]
+
+
 def _data(results: Results, quantity: str):
+    if _missing(results, quantity):
+        return None
     if quantity in QUANTITIES:
         return QUANTITIES[quantity][2](results)
     return _series(quantity)(results)
@@ -191,11 +201,29 @@ def plot(results: Results, quantities, path: Path, number: str | None = None) ->
     return path
 
 
-def write_figures(results: Results, out_dir: str | Path, *, controller_only: bool = False) -> list[Path]:
+def check_parameters(results: Results) -> None:
+    """One-line ResultsFileError when the run's ``parameters_toml`` attribute cannot be read back
+    (the figures need it), so nothing is drawn from a damaged file."""
+    try:
+        results.params
+    except Exception as err:        # TOML syntax, or keys/values Parameters refuses
+        source = results.ds.encoding.get("source", "the results")
+        detail = " ".join(str(err).split())[:160]
+        raise ResultsFileError(f"results file {source}: its parameters_toml attribute is not a readable "
+                               f"parameter set ({type(err).__name__}: {detail})") from None
+
+
+def write_figures(results: Results, out_dir: str | Path, *, controller_only: bool = False,
+                  skipped: list | None = None) -> list[Path]:
     """Every thesis figure the run can make, plus the basic observables under plain names.
 
     ``controller_only``: just the controller chapters' figures (ch. 8–9) of a controlled run.
+    ``skipped``: a list that receives ``(figure, missing variables)`` for each figure (or overlaid trace)
+    left out because the run lacks its variables.
+    A damaged ``parameters_toml`` attribute raises ResultsFileError before anything is written.
     """
+    check_parameters(results)
+    skipped = [] if skipped is None else skipped
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     orbits = float(results.orbits[-1])
@@ -203,11 +231,18 @@ def write_figures(results: Results, out_dir: str | Path, *, controller_only: boo
     stem = f"{results.model}_{owners[-1]}_Tn{orbits:g}" if len(owners) > 1 else f"{results.model}_Tn{orbits:g}"
     if controller_only:
         owners = owners[1:]
+
+    def note_missing(label, quantities):
+        missing = [name for q in quantities for name in _missing(results, q)]
+        if missing:
+            skipped.append((label, tuple(dict.fromkeys(missing))))
+
     written, covered = [], set()
     for f in FIGURES:
         if f.owner in owners and _matches(orbits, f.orbits):
             quantities = tuple(_resolve(results, q) for q in f.quantities)
             name = f"fig_{f.number.replace('.', '_')}_{stem}_{'_'.join(quantities)}.png"
+            note_missing(f"Fig. {f.number} ({' & '.join(quantities)})", quantities)
             path = plot(results, quantities, out / name, f.number)
             if path:
                 written.append(path)
@@ -216,6 +251,7 @@ def write_figures(results: Results, out_dir: str | Path, *, controller_only: boo
         "psi", "psi_dot", "theta", "R", "alpha", "gamma", "L_ratio", "stress_max", "e", "u_ctrl")
     for q in extras:
         if q not in covered:
+            note_missing(q, (q,))
             path = plot(results, (q,), out / f"{stem}_{q}.png")
             if path:
                 written.append(path)
