@@ -21,6 +21,9 @@ MAX_BODY_TO_EARTH_MASS = 1e-9
 # The lightest payload or motor: at 1e-6 kg a payload on the default tether has an axial mode of 1.2e4 rad/s
 # (explicit step 2e-4 s); at 1e-30 kg it was 1e16 rad/s (docs/model.md §2.6).
 MIN_BODY_MASS_KG = 1e-6
+# A run that needs more steps than this per orbit does not finish in useful time (the default models take
+# 800-9000; 1e7 is hours per orbit): refused, naming what sets the step (docs/model.md §2.6).
+MAX_STEPS_PER_ORBIT = 1e7
 
 
 def range_text(meta) -> str:
@@ -86,6 +89,7 @@ def check_consistency(p) -> None:
             f"orbit.perigee_radius_m = {o.perigee_radius_m:g} m puts a body below the Earth's surface + "
             f"{(floor_m - o.earth_radius_m) / 1e3:g} km: "
             f"allowed range is > {floor_m + reach_m:g} m for this tether reach of {reach_m:g} m")
+    _check_body_sizes(p)
     _check_masses(p)
     spo, pspo = p.solver.samples_per_orbit, p.solver.pose_samples_per_orbit
     if spo % pspo:
@@ -106,6 +110,18 @@ def _check_orbit(o) -> None:
                              f"{o.eccentricity:g} and μ = {o.mu:g} m^3/s^2 gives no finite orbital period")
 
 
+def _check_body_sizes(p) -> None:
+    """No body is larger than the perigee's height above the re-entry floor (it would not fit there; and
+    a 1e75 m motor overflowed the inertias)."""
+    clearance_m = p.orbit.perigee_radius_m - p.orbit.reentry_floor_m
+    for name in ("motor.radius_m", "motor.length_m", "payload.radius_m", "payload.length_m", "tether.outer_radius_m"):
+        section, _, key = name.partition(".")
+        size = getattr(getattr(p, section), key)
+        if size > clearance_m:
+            raise ParameterError(f"{name} = {size:g} m is larger than the perigee's height above the re-entry floor "
+                                 f"({clearance_m:g} m): allowed range (0, {clearance_m:g}] m")
+
+
 def _check_masses(p) -> None:
     """Body masses between MIN_BODY_MASS_KG and MAX_BODY_TO_EARTH_MASS·M_E (the Earth is held fixed)."""
     heaviest = MAX_BODY_TO_EARTH_MASS * p.orbit.earth_mass_kg
@@ -120,3 +136,21 @@ def _check_masses(p) -> None:
         if mass < MIN_BODY_MASS_KG:
             raise ParameterError(f"{name} = {mass!r} kg is outside the allowed range [{MIN_BODY_MASS_KG:g}, "
                                  f"{heaviest:g}] kg")
+
+
+def check_steps_per_orbit(p, default_step_s: float, source: str) -> None:
+    """Refuse a run whose step (the user's ``solver.max_step_s`` or the model's default, set by ``source``)
+    needs more than MAX_STEPS_PER_ORBIT steps per orbit. The step divides the sample interval, so it is
+    never longer than that."""
+    period_s = p.orbit.period_s
+    sample_s = period_s / p.solver.samples_per_orbit
+    user = p.solver.max_step_s
+    step_s = min(user or default_step_s, sample_s)
+    steps = period_s / step_s
+    if steps <= MAX_STEPS_PER_ORBIT:
+        return
+    if user:
+        raise ParameterError(f"solver.max_step_s = {user:g} s gives {steps:.3g} steps per orbit of {period_s:.4g} s "
+                             f"(at most {MAX_STEPS_PER_ORBIT:g})")
+    raise ParameterError(f"the explicit step {step_s:.3g} s set by {source} gives {steps:.3g} steps per orbit of "
+                         f"{period_s:.4g} s (at most {MAX_STEPS_PER_ORBIT:g})")

@@ -18,6 +18,7 @@ from ...parameters import Parameters
 from ...scene import BodyRecord, Scene
 from ..common import add_motor, initial_frame, new_scene
 from .bodies import TetherBodies, add_bodies, unstretched_spin_inertia
+from .checks import check_mass_points, check_step
 from .command import LengthCommand
 from .connectors import Connectors
 from .energy import StepIntegrals, elastic_energy
@@ -40,6 +41,7 @@ def build_tethered_mmet(model: str, description: str, p: Parameters, freedoms: F
                         torque_function=None, length_command=None) -> Scene:
     """Assemble a flexible MMET: bodies, then connectors, then the motor, then observables."""
     scene = new_scene(model, description, p)
+    check_mass_points(p, freedoms.discrete, model)
     if not freedoms.pendular and p.tether.root_stiffness_Nm_rad <= 0.0:
         raise ParameterError("tether.root_stiffness_Nm_rad must be > 0 for the axial models "
                              "(it is what holds the rotor's attitude to the tether line)")
@@ -71,7 +73,8 @@ def build_tethered_mmet(model: str, description: str, p: Parameters, freedoms: F
     scene.add_stateful("stress_monitor", monitor)
     scene.extra_observables.append(TetherObservables(scene, layout, command, integrals, monitor))
     scene.elastic_energy_terms.append(lambda states: elastic_energy(layout, command, states))
-    scene.default_max_step_s, _modes = default_step(layout, bodies, connectors.numerical_modes)
+    scene.default_max_step_s, modes = default_step(layout, bodies, connectors.numerical_modes)
+    check_step(p, scene.default_max_step_s, modes)
     spin_inertia = unstretched_spin_inertia(layout, bodies)
     scene.results_attrs.update({
         "rotor_added_inertia_kgm2": float(bodies.rotor_added_J[2, 2]),

@@ -17,7 +17,8 @@ the real cylinder). The rotor starts at its static lead τ/Σk over the tether, 
 
 *Initial state*: elastic coordinates pre-stretched to the static spin tension: each segment carries
 T_i = Σ_{outer bodies} m κ x with κ = Ω² + μ/R³ (3 cos²ψ0 cos²α0 − 1) (inertial spin rate Ω plus the
-tidal term along the tether), solved by fixed-point iteration; velocities are the rigid spin.
+tidal term along the tether), solved by fixed-point iteration; velocities are the rigid spin. A tether
+too soft for that balance is refused first (:mod:`.checks`).
 """
 
 from __future__ import annotations
@@ -30,6 +31,7 @@ import numpy as np
 from ...gravity import cylinder_inertia
 from ...scene import BodyRecord, InitialFrame, Scene, TetherPoint
 from ..common import add_point_node, add_rigid_node, combine_parts, point_part, rigid_part
+from .checks import check_tether_holds
 from .layout import SUBSPANS, X, Z, TetherLayout
 from .modes import NUMERICAL_MODE_RAD_S
 
@@ -144,6 +146,7 @@ def prestretch(layout: TetherLayout, frame: InitialFrame, payload_mass: float, L
     masses = np.append(layout.point_masses, payload_mass)
     offsets = np.zeros(len(masses))
     offsets[-1] = 0.5 * hP                       # payload centre beyond its face
+    check_tether_holds(p, kappa, masses, rM + np.cumsum(ell) + offsets, k_seg, ell)
     stretch = np.zeros(len(ell))
     for _ in range(50):
         ends = rM + np.cumsum(ell + stretch)       # attach points from the hub

@@ -1,0 +1,94 @@
+"""What an elastic tether needs from the parameters before it is built (docs/model.md §2.6).
+
+* **Mass points have mass**: the discretised models refuse ``tether.density_kg_m3 = 0`` (their points'
+  spring-dampers and modes divide by the point masses); the massless models have no tube mass anyway.
+* **The tether holds the payloads at the initial spin**: the static balance of §7.7 must exist with a
+  stretch of at most the segment's own length (strain ≤ 1). With the outer bodies' masses m_j at
+  x_j = x0_j + Σ_{i≤j} s_i and κ the spin-plus-tidal acceleration per metre, segment i carries
+  T_i = κ Σ_{j≥i} m_j x_j and stretches s_i = T_i/k_i: the linear system (I − B) s = b with
+  B = κ K⁻¹ U M L (U, L the triangular matrices of ones). A non-negative balance exists iff the spectral
+  radius of B is below 1; for one massless sub-span s = κ m x0/(k − κ m), so the strain limit reads
+  EA/L0 ≥ κ m (x0 + L0)/L0, about twice the threshold k = κ m where no balance exists.
+* **The step is one a run can take**: the default explicit step is set by the fastest mode
+  (:mod:`.modes`); more than :data:`mmet_mb.validation.MAX_STEPS_PER_ORBIT` steps per orbit is refused,
+  naming the mode and the parameters that set it.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.optimize import brentq
+
+from ...errors import ParameterError
+from ...validation import check_steps_per_orbit
+
+MAX_STATIC_STRAIN = 1.0     # a linear spring stretched beyond twice its length is no model of a tether
+
+
+def check_mass_points(p, discrete: bool, model: str) -> None:
+    """The discretised models' mass points carry the tube's mass, so the tube must have some."""
+    if discrete and p.tether.density_kg_m3 <= 0.0:
+        raise ParameterError(f"tether.density_kg_m3 = {p.tether.density_kg_m3!r} kg/m^3 leaves the mass points of "
+                             f"{model} without mass: allowed range (0, inf) for the discretised models "
+                             f"(the massless_* models have a massless tether)")
+
+
+def static_strain(kappa: float, masses, x0, k_segments, lengths) -> np.ndarray:
+    """Strain s_i/ℓ_i of each segment at the static balance of the spin load (module docstring); inf where
+    no non-negative balance exists (spectral radius of B ≥ 1). ``x0`` are the bodies' distances from the
+    hub with every segment unstretched, ``k_segments`` the segments' stiffnesses (N/m)."""
+    masses, x0 = np.asarray(masses, float), np.asarray(x0, float)
+    k, ell = np.asarray(k_segments, float), np.asarray(lengths, float)
+    n = len(masses)
+    upper, lower = np.triu(np.ones((n, n))), np.tril(np.ones((n, n)))
+    with np.errstate(all="ignore"):
+        B = kappa * (upper * masses[None, :]) @ lower / k[:, None]
+        b = kappa * upper @ (masses * x0) / k
+        if not (np.isfinite(B).all() and np.isfinite(b).all()):
+            return np.full(n, math.inf)
+        if np.max(np.abs(np.linalg.eigvals(B))) >= 1.0:
+            return np.full(n, math.inf)
+        stretch = np.linalg.solve(np.eye(n) - B, b)
+    return np.where(np.isfinite(stretch) & (stretch >= 0.0), stretch / ell, math.inf)
+
+
+def check_tether_holds(p, kappa: float, masses, x0, k_segments, lengths) -> None:
+    """Refuse a tether too soft for the initial spin (strain at the static balance > MAX_STATIC_STRAIN),
+    naming the smallest Young's modulus that holds with the other parameters as they are."""
+    if not kappa > 0.0:                   # compressive tidal load, no spin tension: nothing to hold
+        return
+    strain = float(np.max(static_strain(kappa, masses, x0, k_segments, lengths)))
+    if strain <= MAX_STATIC_STRAIN:
+        return
+    E = p.tether.youngs_modulus_Pa
+
+    def excess(log_scale):       # k ∝ E: strain at E·10^log_scale minus the limit
+        strain = np.max(static_strain(kappa, masses, x0, np.asarray(k_segments) * 10.0**log_scale, lengths))
+        return min(float(strain), 1e300) - MAX_STATIC_STRAIN
+    upper = 1.0
+    while excess(upper) > 0.0 and upper < 400.0:
+        upper *= 2.0
+    needed = f"E ≥ {E * 10.0 ** brentq(excess, 0.0, upper, xtol=1e-12):.4g} Pa" if upper < 400.0 else "a stiffer tether"
+    state = "no static balance exists" if math.isinf(strain) else f"a static strain of {strain:.3g}"
+    raise ParameterError(
+        f"tether.youngs_modulus_Pa = {E:g} Pa is too soft to hold the payloads at the initial spin "
+        f"(initial.spin_rate_ratio = {p.initial.spin_rate_ratio:g}, payload.mass_kg = {p.payload.mass_kg:g}, "
+        f"tether.length_m = {p.tether.length_m:g}): {state} (at most {MAX_STATIC_STRAIN:g} allowed); needs {needed}")
+
+
+# The parameters that set each mode of :func:`.modes.default_step`, for the message.
+MODE_PARAMETERS = {
+    "axial": "tether.youngs_modulus_Pa, payload.mass_kg, tether.density_kg_m3, discretisation.points_per_subspan",
+    "twist": "tether.shear_modulus_Pa, tether.outer_radius_m, tether.inner_radius_m, payload.radius_m, "
+             "discretisation.points_per_subspan",
+}
+
+
+def check_step(p, step_s: float, modes: dict[str, float]) -> None:
+    """The default step of an elastic model against the steps-per-orbit limit, naming its fastest mode."""
+    fastest = max(modes, key=modes.get)
+    source = (f"the {fastest} mode at {modes[fastest]:.3g} rad/s "
+              f"({MODE_PARAMETERS.get(fastest, 'numerical, docs/model.md §7.3')})")
+    check_steps_per_orbit(p, step_s, source)

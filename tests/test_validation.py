@@ -1,0 +1,128 @@
+"""Validation consistent with the builders (issue 13, docs/model.md §2.6): what validation accepts builds
+and runs, and the physically meaningless combinations are refused in one line before any work."""
+
+import math
+
+import numpy as np
+import pytest
+
+from mmet_mb import Parameters, ParameterError, build, simulate
+from mmet_mb.builders.tether.checks import MAX_STATIC_STRAIN, static_strain
+from mmet_mb.cli import main
+from mmet_mb.parameters import set_parameter
+from mmet_mb.simulation import plan_time_grid
+from mmet_mb.validation import MAX_STEPS_PER_ORBIT
+
+
+def _run_a_few_steps(model, p, steps=3):
+    scene = build(model, p)
+    simulate(scene, steps * plan_time_grid(scene, 1.0).step_s / p.orbit.period_s, progress=False)
+
+
+def _cli_error(capsys, tmp_path, *argv):
+    """The CLI's stderr for a run that must fail with exit 2 and one line, writing nothing."""
+    assert main(["run", "--no-progress", "--orbits", "0.01", "--out", str(tmp_path / "x.nc"), *argv]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and err.startswith("mmet-mb: error:") and "Traceback" not in err
+    assert not list(tmp_path.glob("*.nc"))
+    return err
+
+
+def _spin_load_per_metre(p: Parameters) -> float:
+    """κ = Ω² + μ/R³(3cos²ψ0cos²α0 − 1) at t = 0 (docs/model.md §7.7), from the Kepler orbit at perigee
+    passage: θ̇ = h/r² with h = sqrt(μ a (1 − e²)), Ω = θ̇ + ratio·n."""
+    o = p.orbit
+    r = o.perigee_radius_m
+    theta_dot = math.sqrt(o.mu * o.semi_major_axis_m * (1 - o.eccentricity**2)) / r**2
+    spin = theta_dot + p.initial.spin_rate_ratio * o.mean_motion
+    return spin**2 + o.mu / r**3 * (3 * math.cos(p.initial.psi_rad)**2 * math.cos(p.initial.alpha_rad)**2 - 1)
+
+
+def _soft_limit_massless_Pa(p: Parameters) -> float:
+    """Smallest E holding a massless sub-span at strain 1: s = κ m x0/(k − κ m) = L0 with k = EA/L0, so
+    EA/L0 = κ m (x0 + L0)/L0, i.e. E = κ m (x0 + L0)/A; x0 = r_M + L0 + h_P/2 (payload centre)."""
+    t = p.tether
+    x0 = p.motor.radius_m + t.length_m + 0.5 * p.payload.length_m
+    return _spin_load_per_metre(p) * p.payload.mass_kg * (x0 + t.length_m) / t.area_m2
+
+
+def test_static_strain_of_one_massless_subspan_is_the_spring_formula():
+    """s = κ m x0/(k − κ m) (a mass on a spring spinning at Ω² = κ); no balance for κ m ≥ k."""
+    kappa, m, x0, k, L = 2.6e-5, 1000.0, 50003.0, 133.1, 5e4
+    assert static_strain(kappa, [m], [x0], [k], [L])[0] == pytest.approx(kappa * m * x0 / (k - kappa * m) / L,
+                                                                          rel=1e-12)
+    assert math.isinf(static_strain(kappa, [m], [x0], [kappa * m * 0.999], [L])[0])
+
+
+def test_static_strain_of_a_chain_is_the_fixed_point_of_the_tensions():
+    """Three masses on three springs: the linear solve against a plain iteration of T_i = κ Σ_{j≥i} m_j x_j,
+    s_i = T_i/k_i, x_j = x0_j + Σ_{i≤j} s_i (converged to round-off, hence 1e-10)."""
+    kappa, m = 1e-2, np.array([2.0, 3.0, 5.0])
+    k, ell = np.array([40.0, 30.0, 20.0]), np.array([1.0, 1.5, 2.0])
+    x0 = 0.5 + np.cumsum(ell)
+    s = np.zeros(3)
+    for _ in range(2000):
+        x = x0 + np.cumsum(s)
+        s = np.cumsum((kappa * m * x)[::-1])[::-1] / k
+    assert static_strain(kappa, m, x0, k, ell) == pytest.approx(s / ell, rel=1e-10)
+
+
+def test_soft_tether_massless_axial_refused_with_the_analytic_limit(capsys, tmp_path):
+    """Issue 13: --set tether.youngs_modulus_Pa=1e3 on massless_axial was accepted, then a LinAlgError in the
+    builder. Now one line naming the parameter and the smallest E that holds: the analytic limit (its
+    bracketing root to 1e-12 in log E, the printed 4 digits, hence 1e-3)."""
+    err = _cli_error(capsys, tmp_path, "--model", "massless_axial", "--set", "tether.youngs_modulus_Pa=1e3")
+    assert "tether.youngs_modulus_Pa = 1000 Pa is too soft" in err and "no static balance exists" in err
+    needed = float(err.rsplit("E ≥ ", 1)[1].split(" Pa")[0])
+    assert needed == pytest.approx(_soft_limit_massless_Pa(Parameters()), rel=1e-3)
+
+
+def test_soft_tether_limit_is_where_the_build_starts_to_work():
+    """Just above the limit (×1.01) massless_axial builds and runs; just below (×0.99) it is refused."""
+    limit = _soft_limit_massless_Pa(Parameters())
+    p = Parameters()
+    set_parameter(p, "tether.youngs_modulus_Pa", 1.01 * limit)
+    _run_a_few_steps("massless_axial", p)
+    set_parameter(p, "tether.youngs_modulus_Pa", 0.99 * limit)
+    with pytest.raises(ParameterError, match=rf"static strain of 1\.0\d* \(at most {MAX_STATIC_STRAIN:g} allowed\)"):
+        build("massless_axial", p)
+
+
+def test_zero_density_in_a_model_with_mass_points(capsys, tmp_path):
+    """Issue 13: --set tether.density_kg_m3=0 on discrete_axial was a ZeroDivisionError in the builder. Now
+    one line; the models without tube mass points (massless_*) and rigid_mmet (a massless tube) still run."""
+    err = _cli_error(capsys, tmp_path, "--model", "discrete_axial", "--set", "tether.density_kg_m3=0")
+    assert "tether.density_kg_m3 = 0.0 kg/m^3" in err and "allowed range (0, inf)" in err
+    for model in ("massless_axial", "rigid_mmet"):
+        p = Parameters()
+        p.tether.density_kg_m3 = 0.0
+        _run_a_few_steps(model, p)
+
+
+@pytest.mark.parametrize("mass", ["1e300", "1e-30"])
+def test_degenerate_payload_mass_on_the_command_line(capsys, tmp_path, mass):
+    """Issue 13: payload.mass_kg = 1e300 / 1e-30 gave Exudyn's gravity-connector message and numpy overflow
+    warnings; now one line with the allowed range (docs/model.md §2.6)."""
+    err = _cli_error(capsys, tmp_path, "--model", "rigid_mmet", "--set", f"payload.mass_kg={mass}")
+    assert "payload.mass_kg" in err and "5.975e+15" in err
+
+
+def test_a_step_too_small_to_finish_is_refused():
+    """A user step or a model's fastest mode that needs > 1e7 steps per orbit is refused, naming it."""
+    p = Parameters()
+    with pytest.raises(ParameterError, match=r"^solver.max_step_s = 1e-06 s gives 7.95e\+09 steps per orbit"):
+        p.solver.max_step_s = 1e-6
+        build("rigid_mmet", p)
+    p = Parameters()
+    p.payload.mass_kg = 1e-5      # axial mode sqrt(k/m) = 3.6e3 rad/s: step 6e-4 s, 1.3e7 steps per orbit
+    with pytest.raises(ParameterError, match=r"set by the axial mode at 3.6\de\+03 rad/s \(tether.youngs_modulus_Pa"):
+        build("massless_axial", p)
+    assert MAX_STEPS_PER_ORBIT == 1e7
+
+
+def test_bodies_larger_than_the_clearance_are_refused():
+    """A motor 1e75 m long overflowed the inertias; no body may be larger than the perigee's height above
+    the re-entry floor (6.89e6 − 6.471e6 = 4.19e5 m with the defaults)."""
+    p = Parameters()
+    with pytest.raises(ParameterError, match=r"^motor.length_m = 1e\+75 m .* allowed range \(0, 419000\] m$"):
+        set_parameter(p, "motor.length_m", 1e75)
