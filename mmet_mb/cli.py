@@ -11,6 +11,8 @@ from pathlib import Path
 
 from .errors import MmetError, ParameterError, SimulationDiverged
 
+EXIT_OVERSTRESSED = 3     # run: the tether's stress exceeded its strength; the run stopped there (README)
+
 
 def _parameters(args):
     from .parameters import Parameters, set_parameter
@@ -52,6 +54,8 @@ def cmd_run(args) -> int:
     params = _parameters(args)
     if args.release_at_time is not None or args.release_when is not None:
         return _cmd_run_release(args, params, out)
+    if params.tether.break_at_strength:
+        return _cmd_run_breaks(args, params, out)
     scene = build(args.model, params)
     from .simulation import Checkpoint
     checkpoint_path = Path(args.checkpoint) if args.checkpoint else out.with_suffix(".checkpoint")
@@ -73,11 +77,15 @@ def cmd_run(args) -> int:
           f"(t = {results.t[-1]:.6g} s, step {results.ds.attrs['step_s']:.4g} s, {status}) → {out}")
     if "stress_max" in results:
         print(f"peak tether stress {float(results['stress_max'].max()):.4g} Pa")
+    if status == "overstressed":
+        print(f"mmet-mb: {results.ds.attrs['status_reason']}; the run stopped there, samples up to it → {out} "
+              f"(exit {EXIT_OVERSTRESSED}; --set tether.break_at_strength=true lets the sub-span break and the run "
+              "go on)", file=sys.stderr)
     if args.figures:
         from .figures import write_figures
         paths = write_figures(results, args.figures)
         print(f"{len(paths)} figures → {args.figures}")
-    return 130 if status == "interrupted" else 0
+    return {"interrupted": 130, "overstressed": EXIT_OVERSTRESSED}.get(status, 0)
 
 
 def _cmd_run_release(args, params, out: Path) -> int:
@@ -103,6 +111,28 @@ def _cmd_run_release(args, params, out: Path) -> int:
         paths = write_figures(results, args.figures)          # includes the post-release orbits
         print(f"{len(paths)} figures → {args.figures}")
     return 130 if attrs["status"] == "interrupted" else 0
+
+
+def _cmd_run_breaks(args, params, out: Path) -> int:
+    """``run`` with tether.break_at_strength = true: an overstressed sub-span breaks and the run goes on."""
+    from .release import simulate_with_breaks
+    if args.checkpoint_every or args.resume:
+        raise ParameterError("--checkpoint-every / --resume do not combine with tether.break_at_strength = true")
+    results = simulate_with_breaks(args.model, params, args.orbits, progress=False if args.no_progress else None)
+    results.save(out)
+    attrs = results.ds.attrs
+    for n in range(1, int(attrs.get("break_count", 0)) + 1):
+        g = lambda key: attrs[f"break_{n}_{key}"]  # noqa: E731
+        print(f"sub-span {g('subspan')} broke at t = {g('time_s'):.6g} s (Tn = {g('orbits'):.4g}): stress "
+              f"{g('stress_Pa'):.4g} Pa > strength {g('strength_Pa'):.4g} Pa; {g('freed')} free on a = "
+              f"{g('payload_a_m') / 1e3:.1f} km, e = {g('payload_e'):.4f}, perigee {g('payload_r_per_m') / 1e3:.1f} km")
+    print(f"{args.model}: {len(results.t)} samples to Tn = {results.orbits[-1]:.4g} (t = {results.t[-1]:.6g} s, "
+          f"step {attrs['step_s']:.4g} s, {attrs['status']}, {attrs.get('break_count', 0)} break(s)) → {out}")
+    if args.figures:
+        from .figures import write_figures
+        paths = write_figures(results, args.figures)
+        print(f"{len(paths)} figures → {args.figures}")
+    return {"interrupted": 130, "overstressed": EXIT_OVERSTRESSED}.get(attrs["status"], 0)
 
 
 def _release_of(args) -> tuple:

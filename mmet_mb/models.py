@@ -18,13 +18,15 @@ from .scene import Scene
 from .validation import check_steps_per_orbit
 
 
-def build(model: str, params: Parameters | None = None, *, torque_function=None, length_command=None) -> Scene:
+def build(model: str, params: Parameters | None = None, *, torque_function=None, length_command=None,
+          cuts: dict | None = None) -> Scene:
     """Build the named model's scene from parameters (defaults when None).
 
     ``torque_function(t, omega_rel) -> N m`` replaces the constant motor torque (omega_rel: rotor spin
     rate relative to its reaction, rad/s). ``length_command(t) -> L`` (m) or ``-> (L, rate)`` commands
     the unstretched sub-span length of the elastic-tether models (see builders/tether/command.py); models
-    without an elastic tether ignore it.
+    without an elastic tether ignore it. ``cuts`` {sub-span: segment}: the elastic-tether scene after those
+    sub-spans broke (mmet_mb.release.breaks).
     """
     if model not in MODELS:
         raise ParameterError(f"unknown model {model!r}; choose one of: {', '.join(MODELS)}")
@@ -32,6 +34,10 @@ def build(model: str, params: Parameters | None = None, *, torque_function=None,
     kwargs = {"torque_function": torque_function}
     if length_command is not None and info.commanded_length:
         kwargs["length_command"] = length_command
+    if cuts:
+        if not info.commanded_length:
+            raise ParameterError(f"model {model} has no elastic tether to break")
+        kwargs["cuts"] = cuts
     scene = info.builder(params if params is not None else Parameters(), **kwargs)
     check_steps_per_orbit(scene.params, scene.default_max_step_s, f"{model}'s default step")
     install_control(scene)           # the tracking reference and, if asked, the controller

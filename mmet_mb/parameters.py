@@ -120,6 +120,9 @@ class TetherParams:
     damping_ratio: float = _p(0.02, "1", 0, 10, doc="ζ of every axial, torsional and pendular spring-damper")
     root_stiffness_Nm_rad: float = _p(1e7, "N m/rad", 0, None, doc="pendular clamp where a sub-span leaves the rotor")
     tension_only: bool = _p(False, "", doc="axial springs carry no compression (slack tether)")
+    # Above the strength a run stops as "overstressed" (the default); true: the sub-span breaks there and
+    # the run goes on with its payload flying free (docs/model.md §4; mmet_mb.release.simulate_with_breaks).
+    break_at_strength: bool = _p(False, "", doc="true: an overstressed sub-span breaks and the run goes on")
 
     @property
     def area_m2(self) -> float:

@@ -157,6 +157,16 @@ class MotorRecord:
     constant_torque_Nm: float | None
 
 
+@dataclass(frozen=True)
+class Stop:
+    """A stop check's verdict on a chunk: end the run at its sample ``index`` (kept), with this status."""
+
+    index: int                     # row of the chunk's samples: the last one kept
+    status: str                    # e.g. "overstressed"
+    reason: str                    # one line
+    attrs: dict = field(default_factory=dict)   # into the results' attributes
+
+
 @dataclass
 class Scene:
     model: str
@@ -192,6 +202,9 @@ class Scene:
     controller: Controller | None = None
     # Commanded unstretched tether length (flexible models): see builders/tether/command.py.
     length_command: CommandedLength | None = None
+    # Checks ``check(states, observables) -> Stop | None`` on every chunk's samples; the first to return a
+    # Stop ends the run there (simulation.py). E.g. the tether's strength (builders/tether/observables.py).
+    stop_checks: list = field(default_factory=list)
     # Extra attributes a builder's observables put into the results (e.g. stress_warning).
     results_attrs: dict = field(default_factory=dict)
     # J2 and drag items installed on the scene (mmet_mb.environment.install); None when both are off.

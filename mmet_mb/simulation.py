@@ -136,6 +136,7 @@ class Checkpoint:
 
     path: str
     every_orbits: float = 10.0
+    at_end: bool = False     # also at the last sample (another scene continues from it: mmet_mb.release.breaks)
 
 
 def simulate(scene: Scene, orbits: float = 4.01, *, max_step_s: float | None = None, progress: bool | None = None,
@@ -147,6 +148,8 @@ def simulate(scene: Scene, orbits: float = 4.01, *, max_step_s: float | None = N
     ``checkpoint``: write restartable state periodically; ``resume``: continue from such a file (the scene
     must be built from the same model and parameters; the resumed run equals the uninterrupted one).
     Raises :class:`SimulationDiverged` (carrying the partial results) if the states become unphysical.
+    A stop check of the scene (``scene.stop_checks``, e.g. the tether's strength) ends the run at its first
+    offending sample, kept, with its status (``"overstressed"``) and attributes.
     A KeyboardInterrupt stops cleanly and returns the partial results (``attrs['interrupted'] = 1``).
     """
     if not scene.assembled or not scene.mbs.systemIsConsistent:   # e.g. the user added items
@@ -188,17 +191,30 @@ def simulate(scene: Scene, orbits: float = 4.01, *, max_step_s: float | None = N
                 break
             obs = scalar_observables(states)
             index = np.arange(k0, k1 + 1)[rows]
-            pose_rows = (index % grid.pose_every == 0) | (index == len(times) - 1)
+            stop = _first_stop(scene, states, obs)
+            if stop is not None:      # keep the samples up to and including the stop's (it carries a pose)
+                keep = slice(0, stop.index + 1)
+                t, q, q_t, index = t[keep], q[keep], q_t[keep], index[keep]
+                obs = {name: values[keep] for name, values in obs.items()}
+                k1 = int(index[-1])
+                status, reason = stop.status, stop.reason
+                scene.results_attrs.update(stop.attrs)
+            pose_rows = (index % grid.pose_every == 0) | (index == len(times) - 1) | ((index == k1) & (stop is not None))
             poses = pose_arrays(States(scene, t[pose_rows], q[pose_rows], q_t[pose_rows])) if pose_rows.any() else {}
             run.append(k1, obs, t[pose_rows], poses)
-            if next_checkpoint is not None and k1 >= next_checkpoint and k1 < len(times) - 1:
+            if stop is None and next_checkpoint is not None and k1 >= next_checkpoint and k1 < len(times) - 1:
                 checkpoints.write(checkpoint.path, scene, grid, run)
                 next_checkpoint = _next_checkpoint_sample(k1, checkpoint, grid)
             if bar is not None:
                 bar.update(t[-1] - bar.n)
-            if on_chunk is not None and on_chunk(_chunk_for_streaming(t, obs, t[pose_rows], poses)) is False:
+            if on_chunk is not None and on_chunk(_chunk_for_streaming(t, obs, t[pose_rows], poses)) is False \
+                    and stop is None:
                 status, reason = "stopped", f"stopped by on_chunk at t = {t[-1]:.6g} s"
                 break
+            if stop is not None:
+                break
+        if checkpoint is not None and checkpoint.at_end and run.k0 == len(times) - 1:
+            checkpoints.write(checkpoint.path, scene, grid, run)     # the system is at the last sample
     except KeyboardInterrupt:
         status, reason = "interrupted", "interrupted by the user"
     finally:
@@ -234,6 +250,12 @@ def _chunk_for_streaming(t, obs, t_pose, poses) -> dict:
     if "psi_inertial" in obs:
         chunk["psi"] = np.angle(np.exp(1j * spin_angle(obs["psi_inertial"], obs["theta"])))
     return chunk
+
+
+def _first_stop(scene: Scene, states: States, obs: dict):
+    """The earliest :class:`~mmet_mb.scene.Stop` the scene's stop checks return for a chunk, or None."""
+    stops = [stop for stop in (check(states, obs) for check in scene.stop_checks) if stop is not None]
+    return min(stops, key=lambda stop: stop.index) if stops else None
 
 
 def _next_checkpoint_sample(k: int, checkpoint: Checkpoint | None, grid: TimeGrid) -> int | None:

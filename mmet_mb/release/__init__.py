@@ -62,17 +62,21 @@ Hermite estimate), ``release_refined``, ``release_sample_interval_start_s``/``_e
 surface, "" when none; they fly on as points through the Earth, nothing models an impact).
 ``release_rows`` lists the table's rows.
 
+**Breaks** (``tether.break_at_strength = true``): :func:`simulate_with_breaks` runs a model; a sub-span whose
+stress exceeds the strength breaks there, its payload flies free and the run goes on (:mod:`.breaks`).
+
 Condition syntax for the CLI (``mmet-mb run --release-when``), see :func:`parse_release_when`:
 ``"psi=0,theta=-0.2:0.2"`` with optional ``payload=2``, ``not_before=SECONDS`` and
 ``pick=first|nearest``; values in rad and s, ``pi`` allowed (``theta=-pi/4:pi/4``).
 """
 
+from .breaks import simulate_with_breaks
 from .condition import ReleaseAt, ReleaseNotFound, ReleaseWhen, in_window, parse_release_when
 from .cut import release_bodies
 from .phases import simulate_with_release
 from .search import hermite_crossing
 from .summary import ReentryWarning, release_summary, release_table, summarise_release
 
-__all__ = ["ReleaseAt", "ReleaseWhen", "ReleaseNotFound", "ReentryWarning", "simulate_with_release",
+__all__ = ["ReleaseAt", "ReleaseWhen", "ReleaseNotFound", "ReentryWarning", "simulate_with_release", "simulate_with_breaks",
            "parse_release_when", "release_bodies", "summarise_release", "release_summary", "release_table",
            "hermite_crossing", "in_window"]

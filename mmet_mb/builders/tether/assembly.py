@@ -28,18 +28,22 @@ from .observables import StressMonitor, TetherObservables
 
 
 def flexible_builder(model: str, freedoms: Freedoms, description: str):
-    """The builder ``fn(params, torque_function=None, length_command=None) -> Scene`` of one flexible model."""
-    def builder(p: Parameters, torque_function=None, length_command=None) -> Scene:
+    """The builder ``fn(params, torque_function=None, length_command=None, cuts=None) -> Scene`` of one flexible
+    model (``cuts``: broken sub-spans, see :func:`build_tethered_mmet`)."""
+    def builder(p: Parameters, torque_function=None, length_command=None, cuts=None) -> Scene:
         return build_tethered_mmet(model, description, p, freedoms, torque_function=torque_function,
-                                   length_command=length_command)
+                                   length_command=length_command, cuts=cuts)
     builder.__name__ = builder.__qualname__ = model
     builder.__doc__ = description
     return builder
 
 
 def build_tethered_mmet(model: str, description: str, p: Parameters, freedoms: Freedoms, *,
-                        torque_function=None, length_command=None) -> Scene:
-    """Assemble a flexible MMET: bodies, then connectors, then the motor, then observables."""
+                        torque_function=None, length_command=None, cuts: dict | None = None) -> Scene:
+    """Assemble a flexible MMET: bodies, then connectors, then the motor, then observables.
+
+    ``cuts`` {sub-span: segment (1 = at the rim)}: the scene after a break (mmet_mb.release.breaks): the same
+    bodies, without the broken segment and what tied the bodies outboard of it to the rotor's side."""
     scene = new_scene(model, description, p)
     check_mass_points(p, freedoms.discrete, model)
     if not freedoms.pendular and p.tether.root_stiffness_Nm_rad <= 0.0:
@@ -47,7 +51,7 @@ def build_tethered_mmet(model: str, description: str, p: Parameters, freedoms: F
                              "(it is what holds the rotor's attitude to the tether line)")
     frame = initial_frame(p)
     scene.initial_frame = frame
-    layout = TetherLayout(p, freedoms)
+    layout = TetherLayout(p, freedoms, cuts)
     command = LengthCommand(layout.L0, length_command)
     scene.length_command = command
     initial_torque = p.motor.torque_Nm if torque_function is None else float(torque_function(0.0, 0.0))
@@ -66,11 +70,12 @@ def build_tethered_mmet(model: str, description: str, p: Parameters, freedoms: F
     _add_motor(scene, layout, bodies, frame, torque_function)
 
     integrals = StepIntegrals(scene, layout, command)
-    monitor = StressMonitor(scene)
+    monitor = StressMonitor(scene, layout.segments)
     scene.add_stateful("length_command", command)
     scene.add_hook("tether_step_integrals", integrals)
     scene.add_stateful("tether_step_integrals", integrals)
     scene.add_stateful("stress_monitor", monitor)
+    scene.stop_checks.append(monitor.stop)
     scene.extra_observables.append(TetherObservables(scene, layout, command, integrals, monitor))
     scene.elastic_energy_terms.append(lambda states: elastic_energy(layout, command, states))
     scene.default_max_step_s, modes = default_step(layout, bodies, connectors.numerical_modes)

@@ -101,6 +101,8 @@ class Connectors:
         for subspan, _ in SUBSPANS:
             pts = layout.attach_points(subspan)
             for i in range(len(pts) - 1):
+                if layout.cuts.get(subspan) == i + 1:      # the broken segment
+                    continue
                 a, b = pts[i], pts[i + 1]
                 fraction = float(layout.seg_fractions[i])
                 k_ax = layout.EA / (fraction * L0)
@@ -135,6 +137,8 @@ class Connectors:
         mbs, L0 = self.scene.mbs, layout.L0
         rM = layout.params.motor.radius_m
         for subspan, sign in SUBSPANS:
+            if layout.cuts.get(subspan) == 1:              # broken at the root: nothing left to clamp
+                continue
             target = layout.attach_points(subspan)[1]
             fraction = float(layout.seg_fractions[0])
             a_x, b_x = rM, rM + fraction * L0             # outward coordinates of the two rotor markers
@@ -164,6 +168,8 @@ class Connectors:
             pts = layout.attach_points(subspan)
             names = ["rotor"] + layout.chain(subspan)
             for i in range(1, len(names)):
+                if layout.cuts.get(subspan) == i:           # the broken segment joined names[i - 1] and names[i]
+                    continue
                 ell = float(layout.seg_fractions[i - 1] * layout.L0)
                 body, prev = names[i], names[i - 1]
                 node_b, node_p = self.scene.node(body), self.scene.node(prev)
@@ -192,25 +198,28 @@ class Connectors:
         w2 = NUMERICAL_MODE_RAD_S**2
         x = self.bodies.stretch["positions"]
         hP = layout.params.payload.length_m
+        freed = layout.freed()
         for subspan, sign in SUBSPANS:
             prev = "rotor"
             for i, body in enumerate(layout.chain(subspan)):
                 node = self.scene.node(body)
                 if node.kind != "rigid":
                     continue
-                J_b = node.inertia_local
-                to_hub = x[i] + (0.5 * hP if body.startswith("payload") else 0.0)
-                hold = RotarySpring(body, -sign * to_hub * X, "rotor", np.zeros(3), np.zeros(3), np.zeros(3),
-                                    J_b[1, 1] * w2 / to_hub**2)
-                if layout.freedoms.torsion:
+                held = body not in freed      # past a break: no hold to the hub, twist only within the freed piece
+                if layout.freedoms.torsion and (held or prev in freed):
                     k_tw = GJ / (float(layout.seg_fractions[i]) * layout.L0)
                     J_p = self.scene.node(prev).inertia_local if prev != "rotor" else self.bodies.rotor_physical_J
-                    c_tw = 2 * zeta * math.sqrt(k_tw * _reduced(J_b[0, 0], J_p[0, 0]))
+                    c_tw = 2 * zeta * math.sqrt(k_tw * _reduced(node.inertia_local[0, 0], J_p[0, 0]))
                     self._rigid_body_spring(RotarySpring(body, np.zeros(3), prev, np.zeros(3),
                                                          np.array([k_tw, 0.0, 0.0]), np.array([c_tw, 0.0, 0.0])))
-                else:
-                    hold.rotational_stiffness = np.array([J_b[0, 0] * w2, 0.0, 0.0])
-                self._rigid_body_spring(hold)
+                if held:
+                    J_b = node.inertia_local
+                    to_hub = x[i] + (0.5 * hP if body.startswith("payload") else 0.0)
+                    hold = RotarySpring(body, -sign * to_hub * X, "rotor", np.zeros(3), np.zeros(3), np.zeros(3),
+                                        J_b[1, 1] * w2 / to_hub**2)
+                    if not layout.freedoms.torsion:
+                        hold.rotational_stiffness = np.array([J_b[0, 0] * w2, 0.0, 0.0])
+                    self._rigid_body_spring(hold)
                 prev = body
 
     def add_straight_line(self) -> None:
@@ -223,6 +232,10 @@ class Connectors:
         hP = layout.params.payload.length_m
         centres = np.append(x[:-1], x[-1] + 0.5 * hP)                 # chain body centres from the hub
         coord = np.concatenate([-centres[::-1], [0.0], centres])
+        kept = [j for j, name in enumerate(nodes) if name not in layout.freed()]   # a freed piece leaves the line
+        if len(kept) < 2:
+            return
+        nodes, coord, hub = [nodes[j] for j in kept], coord[kept], kept.index(hub)
         masses = np.array([self.scene.node(n).mass_kg for n in nodes])
         K = np.zeros(len(nodes))
         G = np.zeros((len(nodes), len(nodes)))

@@ -85,12 +85,20 @@ class Straightness:
     stiffness: np.ndarray       # (n,) K at each chain point (0 at the ends)
     align_stiffness: float
 
+    @property
+    def sides(self) -> tuple:
+        """(index of the hub's neighbour, sign) of each sub-span the line still has (a cut one has none)."""
+        return tuple((j, sign) for j, sign in ((self.hub + 1, 1.0), (self.hub - 1, -1.0)) if 0 <= j < len(self.nodes))
+
 
 class TetherLayout:
     """The tether's mass layout and names for one set of parameters and freedoms, and its connector records."""
 
-    def __init__(self, p: Parameters, freedoms: Freedoms):
+    def __init__(self, p: Parameters, freedoms: Freedoms, cuts: dict | None = None):
         self.params, self.freedoms = p, freedoms
+        # Broken sub-spans {sub-span: segment index}: that segment is gone, the bodies outboard of it fly
+        # free of the rotor (mmet_mb.release.breaks builds the scene after a break this way).
+        self.cuts: dict[int, int] = dict(cuts or {})
         tp = p.tether
         self.L0 = tp.length_m
         self.EA = tp.youngs_modulus_Pa * tp.area_m2
@@ -119,6 +127,10 @@ class TetherLayout:
 
     def chain(self, subspan: int) -> list[str]:
         return [self.point_name(subspan, i) for i in range(self.N)] + [f"payload{subspan}"]
+
+    def freed(self) -> set[str]:
+        """The bodies outboard of a cut: no connector ties them to the rotor's side any more."""
+        return {name for subspan, segment in self.cuts.items() for name in self.chain(subspan)[segment - 1:]}
 
     def attach_points(self, subspan: int) -> list[AttachPoint]:
         """Where the axial forces act on a sub-span: rim, mass points, payload centre.

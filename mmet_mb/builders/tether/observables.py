@@ -13,7 +13,7 @@ import warnings
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from ...scene import Scene
+from ...scene import Scene, Stop
 from .command import LengthCommand
 from .energy import StepIntegrals
 from .layout import SUBSPANS, TetherLayout
@@ -30,14 +30,18 @@ def _label(name: str, subspan: int) -> str:
 
 
 class StressMonitor:
-    """Keeps the run's peak stress in the results' attrs and warns once when it exceeds the strength."""
+    """Keeps the run's peak stress in the results' attrs, warns once when it exceeds the strength, and is the
+    scene's stop check there (status "overstressed", docs/model.md §4): the first sample above the strength
+    ends the run; which sub-span and segment, the stress and the strength go to the attrs."""
 
-    def __init__(self, scene: Scene):
-        self.scene = scene
+    def __init__(self, scene: Scene, segments: list):
+        self.scene, self.segments = scene, segments     # segments: the layout's AxialSegment records
         self.warned = False
+        self.over = None        # (t of the chunk, row, segment, stress Pa) of the chunk's first overstressed sample
 
     def reset(self) -> None:
         self.warned = False
+        self.over = None
         self.scene.results_attrs.pop("stress_warning", None)
         self.scene.results_attrs["stress_peak_Pa"] = 0.0
 
@@ -47,19 +51,42 @@ class StressMonitor:
     def set_state(self, state: dict) -> None:
         self.warned = state["warned"]
 
-    def check(self, t, stress) -> None:
-        if not len(stress):
+    def check(self, t, segment_stress) -> None:
+        """``segment_stress`` (n, segments), Pa: the peak up to the first sample above the strength (the run
+        ends there), and that sample."""
+        self.over = None
+        if not len(t) or not segment_stress.shape[1]:
             return
-        peak = float(np.max(stress))
-        attrs = self.scene.results_attrs
-        attrs["stress_peak_Pa"] = max(attrs.get("stress_peak_Pa", 0.0), peak)
+        stress = segment_stress.max(axis=1)
         strength = self.scene.params.tether.tensile_strength_Pa
-        if peak > strength:
-            attrs["stress_warning"] = (f"tether stress {peak:.4g} Pa exceeds the tensile strength "
-                                       f"{strength:.4g} Pa at t = {t[int(np.argmax(stress))]:.6g} s")
-            if not self.warned:
-                self.warned = True
-                warnings.warn(attrs["stress_warning"], RuntimeWarning, stacklevel=2)
+        rows = np.flatnonzero(stress > strength)
+        upto = rows[0] + 1 if len(rows) else len(t)
+        attrs = self.scene.results_attrs
+        attrs["stress_peak_Pa"] = max(attrs.get("stress_peak_Pa", 0.0), float(np.max(stress[:upto])))
+        if not len(rows):
+            return
+        k = int(rows[0])
+        seg = self.segments[int(np.argmax(segment_stress[k]))]
+        self.over = (t, k, seg, float(stress[k]))
+        attrs["stress_warning"] = (f"tether stress {stress[k]:.4g} Pa exceeds the tensile strength "
+                                   f"{strength:.4g} Pa at t = {t[k]:.6g} s (sub-span {seg.subspan})")
+        if not self.warned:
+            self.warned = True
+            warnings.warn(attrs["stress_warning"], RuntimeWarning, stacklevel=2)
+
+    def stop(self, states, observables) -> Stop | None:
+        """The scene's stop check: a :class:`Stop` at the first overstressed sample of these states."""
+        if self.over is None or not np.array_equal(self.over[0], states.t):
+            return None
+        t, k, seg, stress = self.over
+        tp = self.scene.params.tether
+        reason = (f"tether sub-span {seg.subspan} overstressed at t = {t[k]:.6g} s (segment {seg.index} from the "
+                  f"rim): stress {stress:.4g} Pa > tensile strength {tp.tensile_strength_Pa:.4g} Pa")
+        if tp.break_at_strength:
+            reason += " (tether.break_at_strength: mmet_mb.release.simulate_with_breaks follows the break)"
+        return Stop(k, "overstressed", reason, {
+            "overstress_time_s": float(t[k]), "overstress_subspan": seg.subspan, "overstress_segment": seg.index,
+            "overstress_stress_Pa": stress, "overstress_strength_Pa": float(tp.tensile_strength_Pa)})
 
 
 class TetherObservables:
@@ -84,7 +111,18 @@ class TetherObservables:
         tension = np.zeros((n, len(layout.segments)))
         for j, seg in enumerate(layout.segments):
             tension[:, j] = layout.segment_force(states, seg, L_cmd, rate)
+        broken = [subspan for subspan, _ in SUBSPANS if subspan in layout.cuts]
+        for subspan in broken:            # a broken sub-span is no tether any more: its observables are NaN
+            out[f"L{subspan}"] = np.full(n, np.nan)
+            for name in layout.chain(subspan):
+                label = _label(name, subspan)
+                for kind, wanted in (("axial", True), ("torsion", freedoms.torsion), ("pendular_xy", freedoms.pendular),
+                                     ("pendular_zy", freedoms.pendular)):
+                    if wanted:
+                        out[f"{kind}_{label}"] = np.full(n, np.nan)
         for subspan, _ in SUBSPANS:
+            if subspan in broken:
+                continue
             segs = [s for s in layout.segments if s.subspan == subspan]
             lengths = np.stack([layout.segment_length(states, s) for s in segs], axis=1)
             along = np.cumsum(lengths, axis=1)
@@ -94,13 +132,13 @@ class TetherObservables:
                 out[f"axial_{_label(name, subspan)}"] = along[:, j] - unstretched[:, j]
         if freedoms.torsion:
             R_rot = states.rotation["rotor"]
-            for subspan, _ in SUBSPANS:
+            for subspan in (s for s, _ in SUBSPANS if s not in broken):
                 for name in layout.chain(subspan):
                     out[f"torsion_{_label(name, subspan)}"] = _twist_about_x(
                         np.einsum("nji,njk->nik", R_rot, states.rotation[name]))
         if freedoms.pendular:
             R_rot = states.rotation["rotor"]
-            for subspan, sign in SUBSPANS:
+            for subspan, sign in (s for s in SUBSPANS if s[0] not in broken):
                 pts = layout.attach_points(subspan)
                 for j, name in enumerate(layout.chain(subspan)):
                     label = _label(name, subspan)
@@ -108,8 +146,8 @@ class TetherObservables:
                     local = np.einsum("nji,nj->ni", R_rot, d) * np.array([sign, sign, 1.0])
                     out[f"pendular_xy_{label}"] = np.arctan2(local[:, 1], local[:, 0])
                     out[f"pendular_zy_{label}"] = np.arctan2(local[:, 2], local[:, 0])
-        out["tension_max"] = tension.max(axis=1)
+        out["tension_max"] = tension.max(axis=1) if len(layout.segments) else np.zeros(n)
         out["stress_max"] = out["tension_max"] / self.scene.params.tether.area_m2
-        self.monitor.check(t, out["stress_max"])
+        self.monitor.check(t, tension / self.scene.params.tether.area_m2)
         out["E_dissipated"], out["W_reel"], out["W_motor"] = self.integrals.at_samples(t)
         return out

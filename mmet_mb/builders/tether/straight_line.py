@@ -73,7 +73,7 @@ class StraightLineElement:
         k_al = self.line.align_stiffness
         h = self.hub
         tx = ty = tz = 0.0
-        for j_far, sgn in ((h + 1, 1.0), (h - 1, -1.0)):
+        for j_far, sgn in self.line.sides:
             wx, wy, wz = (u[h] if sgn > 0 else -u[h - 1])
             dx, dy, dz = sgn * ex, sgn * ey, sgn * ez
             wd = wx * dx + wy * dy + wz * dz
@@ -103,6 +103,6 @@ def straightness_energy(states, line: Straightness) -> np.ndarray:
     E = np.sum(line.stiffness[None, 1:-1] * (1.0 - np.einsum("nij,nij->ni", u[:, :-1], u[:, 1:])), axis=1)
     e = states.rotation["rotor"][:, :, 0]
     h = line.hub
-    E += line.align_stiffness * (1.0 - np.einsum("ni,ni->n", u[:, h], e))
-    E += line.align_stiffness * (1.0 - np.einsum("ni,ni->n", -u[:, h - 1], -e))
+    for _, sign in line.sides:       # u[h]: hub → sub-span 1's first point; u[h − 1]: sub-span 2's → hub
+        E += line.align_stiffness * (1.0 - np.einsum("ni,ni->n", u[:, h] if sign > 0 else u[:, h - 1], e))
     return E
