@@ -172,3 +172,29 @@ def test_torque_1e9_cli_with_break_at_strength_goes_on_to_the_end(tmp_path):
     k = int(np.searchsorted(r.t, a["break_1_time_s"]))
     stress = r["stress_max"].values
     assert stress[k] > Parameters().tether.tensile_strength_Pa >= stress[:k].max()
+
+
+def test_viewer_shows_the_break_as_a_release_that_keeps_the_other_sub_span(broken_run, tmp_path):
+    """The viewer reads the first break as a release of the freed payload (its new orbit drawn after the cut)
+    that cuts one sub-span only: the other sub-span's tether is still drawn, the broken one's segments not."""
+    from viewer.data import arrays_from_dataset, geometry_from_dataset
+    from viewer.system_nodes import drawable_segments, tether_segment_pairs
+    from viewer.timeline import Timeline
+    _, r = broken_run
+    path = tmp_path / "break.nc"
+    r.save(path)
+    ds = Results.load(path).ds
+    a = ds.attrs
+    broken = a["break_1_subspan"]
+    geometry = geometry_from_dataset(ds)
+    assert geometry.release.one_subspan and geometry.release.time_s == a["break_1_time_s"]
+    assert [orbit.body for orbit in geometry.release.orbits] == [f"payload{broken}"]
+    timeline = Timeline(geometry, *arrays_from_dataset(ds))
+    t_pose = ds["t_pose"].values
+    end = a["break_2_time_s"] if a["break_count"] == 2 else t_pose[-1] + 1.0
+    t = t_pose[(t_pose > a["break_1_time_s"]) & (t_pose < end)][0]      # a pose sample between the breaks
+    tether = timeline.pose_at(float(t)).tether_offset_m
+    on_broken = geometry.tether_subspan == broken
+    assert np.isnan(tether[on_broken]).all() and np.isfinite(tether[~on_broken]).all()
+    segments = drawable_segments(tether[tether_segment_pairs(geometry.tether_subspan)])
+    assert np.isfinite(segments).all() and np.abs(segments).max() > 0.0

@@ -64,6 +64,7 @@ class Release:
 
     time_s: float
     orbits: tuple[ReleaseOrbit, ...]
+    one_subspan: bool = False   # a tether break (release_kind "break"): only the broken sub-span is cut
 
 
 @dataclass(frozen=True)
@@ -214,7 +215,7 @@ def release_from_attrs(attrs: dict, mu: float, source: str | Path | None = None)
         r, v = state_from_elements(el["a_m"], el["e"], el["i_rad"], el["raan_rad"], el["argp_rad"], el["nu_rad"], mu)
         points, closed = conic_points(r, v, mu, RELEASE_ORBIT_POINTS)
         orbits.append(ReleaseOrbit(body, el, np.asarray(points, float), bool(closed)))
-    return Release(time_s, tuple(orbits))
+    return Release(time_s, tuple(orbits), str(attrs.get("release_kind", "")) == "break")
 
 
 def _ordered(ds: xr.Dataset, name: str, dims: tuple[str, ...]) -> np.ndarray:

@@ -98,6 +98,8 @@ def exaggerate_deformation(layout: ChainLayout | None, body_offset_m: np.ndarray
     hub = body_offset_m[layout.hub]
     body, tether = body_offset_m.copy(), tether_offset_m.copy()
     for span, points in layout.spans:
+        if not np.isfinite(tether_offset_m[points]).all():     # a broken sub-span: nothing left to exaggerate
+            continue
         u, s_rim, s_end = _chord(hub, tether_offset_m, points)
         tether[points] = _exaggerate(tether_offset_m[points], layout.tether_fraction[points], hub, u, s_rim, s_end,
                                      factor)

@@ -19,7 +19,9 @@ offsets that grow to thousands of km would put the bodies far off their own orbi
 offset factor fades smoothly from k to ×1 over ``RELEASE_FADE_ORBITS`` orbital periods after
 the cut (:func:`release_exaggeration`), and the bodies ride on their orbits at true scale from
 then on. Body meshes keep their glyph size k · body_size (they are symbols, not to scale).
-Scrubbing back before the cut restores the tether, the exaggeration and the CoM orbit.
+Scrubbing back before the cut restores the tether, the exaggeration and the CoM orbit. A tether break
+(``Release.one_subspan``, mmet_mb.release.breaks) is shown the same way, except that the tether stays:
+only the broken sub-span's points are NaN, and those segments are not drawn.
 """
 
 from __future__ import annotations
@@ -178,7 +180,8 @@ class MmetScene:
         self.axes.visible = settings.show_axes and not settings.body_centred
         self.marker.visible = settings.show_marker
         body_offset, tether_offset = exaggerate_deformation(
-            self.layout, pose.body_offset_m, None if released else pose.tether_offset_m, settings.deformation)
+            self.layout, pose.body_offset_m, None if released and not self.release.one_subspan else pose.tether_offset_m,
+            settings.deformation)
         self.system.place(pose, body_offset, tether_offset, k, settings, tether_colours)
         if self.release is not None:
             self.orbit.visible = not released

@@ -76,6 +76,14 @@ def tether_segment_pairs(subspan: np.ndarray) -> np.ndarray:
     return np.column_stack([k, k + 1])[subspan[:-1] == subspan[1:]]
 
 
+def drawable_segments(segments: np.ndarray) -> np.ndarray:
+    """(S, 2, 3) segments with those that have a NaN end (a broken sub-span) collapsed to a point at the
+    origin: NaN vertices would break the browser's bounds."""
+    out = segments.copy()
+    out[~np.isfinite(segments).all(axis=(1, 2))] = 0.0
+    return out
+
+
 class SystemNodes:
     """The bodies and tether of one run under the frame ``root``; :meth:`place` moves them to a pose."""
 
@@ -138,7 +146,7 @@ class SystemNodes:
         if self.tether is not None:
             if tether_offset_m is not None:
                 pts = (tether_offset_m * (k / SCENE_UNIT_M)).astype(np.float32)
-                self.tether.points = pts[self.tether_pairs]
+                self.tether.points = drawable_segments(pts[self.tether_pairs])
                 if tether_colours is not None or not self._plain:   # plain colours are sent once
                     self.tether.colors = tether_colours if tether_colours is not None else self._plain_colours
                 self._plain = tether_colours is None

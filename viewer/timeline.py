@@ -187,8 +187,8 @@ class Timeline:
         com, vel = self.com_state(t_k)
         body = self.poses["body_position"][k] - com
         tether = self.poses["tether_position"][k] - com if "tether_position" in self.poses else None
-        if tether is not None and not np.all(np.isfinite(tether)):
-            tether = None   # cut (release run): nothing to draw
+        if tether is not None and not np.isfinite(tether).any():
+            tether = None   # cut (release run): nothing to draw; a break leaves the other sub-span (NaN: the broken one)
         if self._i_p1 is not None and self._i_p2 is not None:
             axis = body[self._i_p1] - body[self._i_p2]
         elif tether is not None and len(tether) >= 2:
