@@ -66,12 +66,22 @@ def add_rigid_node(scene: Scene, name: str, frame: InitialFrame, local_position,
     for pos, m in zip(positions, masses):
         if m <= 0.0:
             continue
-        marker = mbs.AddMarker(MarkerBodyPosition(bodyNumber=body, localPosition=list(map(float, pos))))
+        marker = _position_marker(mbs, body, node, pos)
         add_gravity_connector(mbs, scene.earth_marker, marker, float(m), scene.params.orbit.mu)
     record = NodeRecord(name, node, body, "rigid", mass_kg, np.asarray(inertia_local, float),
                         np.asarray(positions, float), np.asarray(masses, float))
     scene.nodes.append(record)
     return record
+
+
+def _position_marker(mbs, body: int, node: int, local_position) -> int:
+    """A position marker on a rigid body: the node's own position when the point is the centre of mass
+    (the same point, but without the rotation part of the marker's Jacobian, which Exudyn would otherwise
+    evaluate on every call), else the body-fixed point."""
+    local = list(map(float, local_position))
+    if not any(local):
+        return mbs.AddMarker(MarkerNodePosition(nodeNumber=node))
+    return mbs.AddMarker(MarkerBodyPosition(bodyNumber=body, localPosition=local))
 
 
 def add_point_node(scene: Scene, name: str, frame: InitialFrame, local_position, mass_kg: float) -> NodeRecord:

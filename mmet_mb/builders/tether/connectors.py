@@ -71,7 +71,7 @@ class Connectors:
         if key not in self.markers:
             node = self.scene.node(node_name)
             mbs = self.scene.mbs
-            if node.kind == "point":
+            if node.kind == "point" or (not rigid and not np.any(key[1])):   # centre: the node's position
                 self.markers[key] = mbs.AddMarker(MarkerNodePosition(nodeNumber=node.node))
             elif rigid:
                 self.markers[key] = mbs.AddMarker(MarkerBodyRigid(bodyNumber=node.body,
