@@ -69,6 +69,28 @@ def gravity_points(mass_kg: float, inertia: np.ndarray, min_arm_m: float = 0.0):
     return np.array(positions), np.array(masses)
 
 
+def torque_gravity_points(mass_kg: float, inertia: np.ndarray):
+    """Four points, two symmetric pairs, with the body's mass, centre of mass and gravity-gradient torque.
+
+    The torque 3μ/R³ r̂ × J r̂ depends only on the traceless part of the second moments S (J = tr S·I − S),
+    so S is shifted by its smallest principal value and the two larger ones are carried by pairs of
+    mass m/4 at ±sqrt(2 S'_k/m) along their principal axes. The set is symmetric like the body (no odd
+    moments, so a body in the orbital plane stays there); torque exact to quadrupole order with 4
+    connectors instead of :func:`gravity_points`' 7. The shift changes the force only at relative order
+    (d/R)² (≈ 1e-13 for d = 1 m at R = 7e6 m) and the potential by μ·S_min/R³, a constant to that order.
+    Returns (positions (4, 3) in the body frame about the CoM, masses (4,)).
+    """
+    J = np.asarray(inertia, float)
+    moments, axes = np.linalg.eigh(0.5 * (J + J.T))    # ascending J: descending second moments
+    second = 0.5 * moments.sum() - moments
+    shifted = np.clip(second[:2] - second[2], 0.0, None)
+    positions = []
+    for k in range(2):
+        arm = np.sqrt(2.0 * shifted[k] / mass_kg)
+        positions += [arm * axes[:, k], -arm * axes[:, k]]
+    return np.array(positions), np.full(4, 0.25 * mass_kg)
+
+
 def add_gravity_connector(mbs, earth_marker: int, marker: int, mass_kg: float, mu: float) -> int:
     """One native gravity connector between the Earth's centre and ``marker`` (force μ·m/r^2)."""
     return mbs.AddObject(ObjectConnectorGravity(
@@ -82,5 +104,6 @@ def gravity_potential(mu: float, masses, positions) -> np.ndarray:
     return -mu * np.sum(np.asarray(masses) / r, axis=-1)
 
 
-__all__ = ["cylinder_inertia", "point_mass_inertia", "gravity_points", "add_gravity_connector",
+__all__ = ["cylinder_inertia", "point_mass_inertia", "gravity_points", "torque_gravity_points",
+           "add_gravity_connector",
            "gravity_potential"]

@@ -185,6 +185,9 @@ class Scene:
     # Where the system started: the CoM on its orbit and the tether frame (builders/common.initial_frame).
     initial_frame: InitialFrame | None = None
     default_max_step_s: float = 5.0
+    # Exudyn SimulationSettings the builder chooses for its system, by dotted path
+    # (e.g. {"linearSolver.solverType": exu.LinearSolverType.EigenSparse}); applied to every chunk's solve.
+    solver_options: dict = field(default_factory=dict)
     # More observables (builders, the tracking reference, the controller, release summaries).
     extra_observables: list[ObservableProvider] = field(default_factory=list)
     # Pre-step hooks by name, run in insertion order after the clock has advanced (add_hook, pre_step).

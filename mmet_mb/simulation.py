@@ -71,7 +71,8 @@ def plan_time_grid(scene: Scene, orbits: float, max_step_s: float | None = None)
     return TimeGrid(end, dt_sample, steps, k_last + 1, partial, pose_every, chunk, p.solver.samples_per_orbit)
 
 
-def solver_settings(step_count: int, start: float, end: float) -> exu.SimulationSettings:
+def solver_settings(step_count: int, start: float, end: float, options: dict | None = None) -> exu.SimulationSettings:
+    """RK44 at a fixed step over [start, end]; ``options`` (Scene.solver_options) set by dotted path last."""
     s = exu.SimulationSettings()
     ti = s.timeIntegration
     ti.solverType = exu.DynamicSolverType.RK44
@@ -82,6 +83,12 @@ def solver_settings(step_count: int, start: float, end: float) -> exu.Simulation
     ti.startTime, ti.endTime, ti.numberOfSteps = start, end, step_count
     s.solution.file.write = False                        # the default writes every 0.01 s
     s.solution.sensors.writePeriod = 1e30
+    for path, value in (options or {}).items():
+        *parents, name = path.split(".")
+        target = s
+        for parent in parents:
+            target = getattr(target, parent)
+        setattr(target, name, value)
     return s
 
 
@@ -176,7 +183,7 @@ def simulate(scene: Scene, orbits: float = 4.01, *, max_step_s: float | None = N
             n_steps = (max(1, math.ceil(grid.final_partial_s / grid.step_s - 1e-9)) if partial_interval
                        else (k1 - k0) * grid.steps_per_sample)
             recorder.start_chunk(k1 - k0, n_steps if partial_interval else grid.steps_per_sample)
-            solver_error = _solve_chunk(mbs, n_steps, times[k0], times[k1])
+            solver_error = _solve_chunk(mbs, n_steps, times[k0], times[k1], scene.solver_options)
             if solver_error:
                 status, reason = "diverged", solver_error
                 break
@@ -266,9 +273,9 @@ def _next_checkpoint_sample(k: int, checkpoint: Checkpoint | None, grid: TimeGri
     return (k // every + 1) * every
 
 
-def _solve_chunk(mbs, n_steps: int, start: float, end: float) -> str | None:
+def _solve_chunk(mbs, n_steps: int, start: float, end: float, options: dict | None = None) -> str | None:
     """Integrate one chunk; a one-line reason if Exudyn fails (it raises when a state blows up)."""
-    settings = solver_settings(n_steps, start, end)
+    settings = solver_settings(n_steps, start, end, options)
     try:
         ok = mbs.SolveDynamic(settings, updateInitialValues=True)
     except (RuntimeError, ValueError) as err:   # exudyn's InternalError derives from RuntimeError

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from mmet_mb.gravity import cylinder_inertia, gravity_points, point_mass_inertia
+from mmet_mb.gravity import cylinder_inertia, gravity_points, point_mass_inertia, torque_gravity_points
 
 
 @pytest.mark.parametrize("inertia", [
@@ -22,14 +22,36 @@ def test_gravity_points_reproduce_mass_and_inertia(inertia):
     assert np.allclose(J, inertia, rtol=1e-12, atol=1e-12 * inertia.max())
 
 
-def test_gravity_gradient_torque_matches_second_order_formula():
+@pytest.mark.parametrize("inertia", [
+    np.diag([100.0, 1000.0, 1050.0]),
+    cylinder_inertia(1000.0, 1.0, 2.0, axis=0),
+    np.diag([5e6, 5e12, 5e12]),
+])
+def test_torque_gravity_points_reproduce_mass_and_the_traceless_inertia(inertia):
+    """The four-point set: Σm = M, Σm p = 0, its inertia differs from J by a multiple of the identity only
+    (which no gravity-gradient torque sees), and its third moments vanish (a symmetric body stays
+    symmetric); all to 1e-12 relative (exact by construction)."""
+    mass = 1000.0
+    positions, masses = torque_gravity_points(mass, inertia)
+    assert len(masses) == 4 and masses.min() > 0.0
+    assert masses.sum() == pytest.approx(mass, rel=1e-12)
+    assert np.allclose(masses @ positions, 0.0, atol=1e-9 * np.sqrt(inertia.max() * mass))
+    J = sum(point_mass_inertia(m, p) for m, p in zip(masses, positions))
+    shift = (J - inertia)[0, 0]
+    assert np.allclose(J - inertia, shift * np.eye(3), rtol=0.0, atol=1e-12 * inertia.max())
+    third = np.einsum("k,ki,kj,kl->ijl", masses, positions, positions, positions)
+    assert np.allclose(third, 0.0, atol=1e-12 * mass * np.abs(positions).max() ** 3)
+
+
+@pytest.mark.parametrize("points", [gravity_points, torque_gravity_points])
+def test_gravity_gradient_torque_matches_second_order_formula(points):
     """Torque of μ-gravity on the points about the CoM vs 3μ/R³ (r̂ × J r̂) (Hughes, Spacecraft Attitude
     Dynamics, eq. 8.1.7); the difference is of relative order (d/R)² ≈ 1e-12 here."""
     mu, R = 3.98783e14, 7e6
     rng = np.random.default_rng(1)
     A = np.linalg.qr(rng.normal(size=(3, 3)))[0]
     J = A @ np.diag([120.0, 900.0, 1000.0]) @ A.T
-    positions, masses = gravity_points(50.0, J)
+    positions, masses = points(50.0, J)
     r_hat = np.array([0.3, -0.5, 0.8]) / np.linalg.norm([0.3, -0.5, 0.8])
     centre = R * r_hat
     torque = np.zeros(3)

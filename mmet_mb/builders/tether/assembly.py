@@ -12,6 +12,7 @@ from __future__ import annotations
 from dataclasses import replace
 
 import numpy as np
+import exudyn as exu
 
 from ...errors import ParameterError
 from ...parameters import Parameters
@@ -80,6 +81,12 @@ def build_tethered_mmet(model: str, description: str, p: Parameters, freedoms: F
     scene.elastic_energy_terms.append(lambda states: elastic_energy(layout, command, states))
     scene.default_max_step_s, modes = default_step(layout, bodies, connectors.numerical_modes)
     check_step(p, scene.default_max_step_s, modes)
+    # The explicit solver's mass-matrix solve per stage: sparse rather than one dense LU of the whole
+    # system, whose cost grows ∝ n³ with the chain; per body (rigid bodies and mass points, no
+    # constraints) where Exudyn can, i.e. without the straight-line element of the axial models.
+    scene.solver_options["linearSolver.solverType"] = exu.LinearSolverType.EigenSparse
+    if freedoms.pendular:
+        scene.solver_options["timeIntegration.explicit.computeMassMatrixInversePerBody"] = True
     spin_inertia = unstretched_spin_inertia(layout, bodies)
     scene.results_attrs.update({
         "rotor_added_inertia_kgm2": float(bodies.rotor_added_J[2, 2]),

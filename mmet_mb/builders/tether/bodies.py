@@ -12,8 +12,8 @@ the system's, so joined to the tether by the root clamp k_root = 1e7 N m/rad it 
 sqrt(2 k_root/J_rotor) ≈ 41 rad/s, capping the RK44 step at 0.07 s. Its inertia about the two axes
 normal to the arm is raised to J' = Σ k_root,eff / ω_num², putting the wobble at ω_num. The added
 inertia is ≈ 2e7 kg m², 2–4e-6 of the spin inertia: the spin-up ψ̈ = τ/I changes by that fraction
-(1e-5 rad over Tn = 4.01). Gravity still acts on the physical inertia (the gravity points are those of
-the real cylinder). The rotor starts at its static lead τ/Σk over the tether, so the wobble is not excited.
+(1e-5 rad over Tn = 4.01). Gravity still acts on the physical inertia (the gravity points carry the
+real rotor's gravity-gradient torque). The rotor starts at its static lead τ/Σk over the tether, so the wobble is not excited.
 
 *Initial state*: elastic coordinates pre-stretched to the static spin tension: each segment carries
 T_i = Σ_{outer bodies} m κ x with κ = Ω² + μ/R³ (3 cos²ψ0 cos²α0 − 1) (inertial spin rate Ω plus the
@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...gravity import cylinder_inertia
+from ...gravity import cylinder_inertia, torque_gravity_points
 from ...scene import BodyRecord, InitialFrame, Scene, TetherPoint
 from ..common import add_point_node, add_rigid_node, combine_parts, point_part, rigid_part
 from .checks import check_tether_holds
@@ -66,8 +66,9 @@ def add_bodies(scene: Scene, layout: TetherLayout, frame: InitialFrame, L_init_m
     # One gravity point at the payload's centre: its attitude is slaved to the tether line (alignment
     # spring), the gravity-gradient torque about its symmetry axis vanishes and the one about its
     # transverse axes (≤ 2e-4 N m) is negligible against the alignment stiffness (≈ 600 N m/rad);
-    # 6 fewer gravity connectors per payload (≈ 10 % of a step). The rotor keeps its 7 points: its
-    # gravity-gradient torque about the arm axis drives the (very soft) twist.
+    # 6 fewer gravity connectors per payload (≈ 10 % of a step). The rotor keeps its quadrupole (its
+    # gravity-gradient torque about the arm axis drives the very soft twist) on 4 points of the whole
+    # rotor (cylinder and rim masses; gravity.torque_gravity_points) instead of 7 + 2.
     pay_gravity = (np.zeros((1, 3)), np.array([payload_mass]))
     # Mass points: tube pieces.
     ell = layout.seg_fractions * layout.L0
@@ -81,7 +82,8 @@ def add_bodies(scene: Scene, layout: TetherLayout, frame: InitialFrame, L_init_m
     if layout.rim_end_kg > 0:
         for s in (1.0, -1.0):
             rotor_parts.append(point_part(layout.rim_end_kg, s * rM * X))
-    m_rot, _, J_rot, rot_gravity = combine_parts(rotor_parts)
+    m_rot, _, J_rot, _ = combine_parts(rotor_parts)
+    rot_gravity = torque_gravity_points(m_rot, J_rot)
     k_eff = root_stiffness_effective(layout, stretch, L_init_m)
     J_num = J_rot.copy()
     J_needed = 2.0 * k_eff / NUMERICAL_MODE_RAD_S**2
