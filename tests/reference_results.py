@@ -10,6 +10,10 @@ commit of its own that says which change moved them, and by how much (the ``--di
 
 History (newest last):
 - 2026-12-15: first recorded, before the core redesign (issue 11); code at commit 1a213fa.
+- 2026-12-15: flexible models only (issue 15): the rotor's gravity on 4 points (gravity.torque_gravity_points)
+  and the sparse / per-body mass-matrix solve; end values moved by round-off amplified over Tn = 1.01:
+  ≤ 4e-10 relative in axial deflections and stress, ≤ 2e-8 in E_elastic and E_dissipated, ψ ≤ 5e-11 rad;
+  rigid models unchanged.
 """
 
 from __future__ import annotations
