@@ -276,11 +276,15 @@ def _next_checkpoint_sample(k: int, checkpoint: Checkpoint | None, grid: TimeGri
 def _solve_chunk(mbs, n_steps: int, start: float, end: float, options: dict | None = None) -> str | None:
     """Integrate one chunk; a one-line reason if Exudyn fails (it raises when a state blows up)."""
     settings = solver_settings(n_steps, start, end, options)
+    printing, exu.config.printToConsole = exu.config.printToConsole, False   # Exudyn's C++ failure banner
+    # would go to stdout; the reason reaches the user in the returned line instead
     try:
         ok = mbs.SolveDynamic(settings, updateInitialValues=True)
     except (RuntimeError, ValueError) as err:   # exudyn's InternalError derives from RuntimeError
         first = (str(err).strip().splitlines() or [type(err).__name__])[0]
         return f"the Exudyn solver failed between t = {start:.6g} s and {end:.6g} s: {first[:200]}"
+    finally:
+        exu.config.printToConsole = printing
     return None if ok else f"the Exudyn solver failed between t = {start:.6g} s and {end:.6g} s"
 
 

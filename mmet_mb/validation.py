@@ -90,6 +90,7 @@ def check_consistency(p) -> None:
             f"{(floor_m - o.earth_radius_m) / 1e3:g} km: "
             f"allowed range is > {floor_m + reach_m:g} m for this tether reach of {reach_m:g} m")
     _check_body_sizes(p)
+    _check_tether_sections(t)
     _check_masses(p)
     spo, pspo = p.solver.samples_per_orbit, p.solver.pose_samples_per_orbit
     if spo % pspo:
@@ -108,6 +109,23 @@ def _check_orbit(o) -> None:
     if not 0.0 < period < math.inf:
         raise ParameterError(f"orbit.perigee_radius_m = {o.perigee_radius_m:g} m with orbit.eccentricity = "
                              f"{o.eccentricity:g} and μ = {o.mu:g} m^3/s^2 gives no finite orbital period")
+
+
+def _check_tether_sections(t) -> None:
+    """The tube's area and moments, and its stiffnesses per sub-span, must be finite and positive: the
+    declared ranges alone allow an outer radius of 5e-324 m (area 0) or a length of 5e-324 m (EA/L0 = inf)."""
+    derived = (("cross-section area", t.area_m2, "m^2", "tether.outer_radius_m, tether.inner_radius_m"),
+               ("polar moment", t.polar_moment_m4, "m^4", "tether.outer_radius_m, tether.inner_radius_m"),
+               ("axial stiffness EA/L0", t.axial_stiffness_N_m, "N/m",
+                "tether.youngs_modulus_Pa, tether.outer_radius_m, tether.length_m"),
+               ("torsional stiffness GJ/L0", t.shear_modulus_Pa * t.polar_moment_m4 / t.length_m, "N m/rad",
+                "tether.shear_modulus_Pa, tether.outer_radius_m, tether.length_m"),
+               ("bending stiffness EI/L0", t.youngs_modulus_Pa * t.area_moment_m4 / t.length_m, "N m/rad",
+                "tether.youngs_modulus_Pa, tether.outer_radius_m, tether.length_m"))
+    for what, value, unit, names in derived:
+        if not 0.0 < value < math.inf:
+            raise ParameterError(f"the tether's {what} is {value:g} {unit}: it must be a finite positive number "
+                                 f"(set by {names})")
 
 
 def _check_body_sizes(p) -> None:

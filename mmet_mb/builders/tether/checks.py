@@ -51,7 +51,8 @@ def static_strain(kappa: float, masses, x0, k_segments, lengths) -> np.ndarray:
         if np.max(np.abs(np.linalg.eigvals(B))) >= 1.0:
             return np.full(n, math.inf)
         stretch = np.linalg.solve(np.eye(n) - B, b)
-    return np.where(np.isfinite(stretch) & (stretch >= 0.0), stretch / ell, math.inf)
+        strain = stretch / ell
+    return np.where(np.isfinite(strain) & (stretch >= 0.0), strain, math.inf)
 
 
 def check_tether_holds(p, kappa: float, masses, x0, k_segments, lengths) -> None:
@@ -64,13 +65,12 @@ def check_tether_holds(p, kappa: float, masses, x0, k_segments, lengths) -> None
         return
     E = p.tether.youngs_modulus_Pa
 
-    def excess(log_scale):       # k ∝ E: strain at E·10^log_scale minus the limit
-        strain = np.max(static_strain(kappa, masses, x0, np.asarray(k_segments) * 10.0**log_scale, lengths))
-        return min(float(strain), 1e300) - MAX_STATIC_STRAIN
-    upper = 1.0
-    while excess(upper) > 0.0 and upper < 400.0:
-        upper *= 2.0
-    needed = f"E ≥ {E * 10.0 ** brentq(excess, 0.0, upper, xtol=1e-12):.4g} Pa" if upper < 400.0 else "a stiffer tether"
+    def excess(log_scale):       # k ∝ E: strain at E·10^log_scale minus the limit (finite for brentq)
+        with np.errstate(all="ignore"):
+            stiffer = np.asarray(k_segments, float) * 10.0**log_scale
+        return min(float(np.max(static_strain(kappa, masses, x0, stiffer, lengths))), 1e300) - MAX_STATIC_STRAIN
+    upper = next((d for d in (1.0, 2.0, 4.0, 8.0, 16.0, 32.0, 64.0, 128.0, 256.0) if excess(d) < 0.0), None)
+    needed = f"E ≥ {E * 10.0 ** brentq(excess, 0.0, upper, xtol=1e-12):.4g} Pa" if upper else "a stiffer tether"
     state = "no static balance exists" if math.isinf(strain) else f"a static strain of {strain:.3g}"
     raise ParameterError(
         f"tether.youngs_modulus_Pa = {E:g} Pa is too soft to hold the payloads at the initial spin "
