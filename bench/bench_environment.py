@@ -41,6 +41,8 @@ def main() -> None:
     parser.add_argument("--rigid-orbits", type=float, default=4.01)
     parser.add_argument("--flexible-orbits", type=float, default=0.5)
     parser.add_argument("--models", nargs="+", default=["rigid_mmet", "discrete_flexible"])
+    parser.add_argument("--cases", nargs="+", default=list(CASES), choices=list(CASES),
+                        help="environment cases to time besides 'off' (always timed: the ratios are to it)")
     args = parser.parse_args()
     print(f"machine: {platform.machine()}, {platform.processor() or 'cpu'}, Python {platform.python_version()}, "
           f"Exudyn {exudyn.__version__}; CPU seconds of simulate(), medians of {args.repeats} repeats\n")
@@ -49,15 +51,15 @@ def main() -> None:
     spans = {"rigid_mmet": args.rigid_orbits, "discrete_flexible": args.flexible_orbits}
     for model in args.models:
         orbits = spans.get(model, args.flexible_orbits)
-        names = list(CASES)
+        names = ["off"] + [name for name in args.cases if name != "off"]
         seconds = {name: [] for name in names}
         for k in range(args.repeats):
             order = names[k % len(names):] + names[:k % len(names)]
             for name in order:
                 seconds[name].append(cpu_seconds(model, orbits, *CASES[name]))
         ratio = {name: statistics.median(s / o for s, o in zip(seconds[name], seconds["off"])) for name in names}
-        print(f"| {model} | {orbits:g} | {statistics.median(seconds['off']):.2f} | {ratio['j2']:.3f} | "
-              f"{ratio['drag']:.3f} | {ratio['j2+drag']:.3f} |", flush=True)
+        cells = " | ".join(f"{ratio[name]:.3f}" if name in ratio else "–" for name in list(CASES)[1:])
+        print(f"| {model} | {orbits:g} | {statistics.median(seconds['off']):.2f} | {cells} |", flush=True)
 
 
 if __name__ == "__main__":

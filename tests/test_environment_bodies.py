@@ -26,13 +26,18 @@ def table_density(h_m: float) -> float:
 
 
 def connector_forces(scene):
-    """Force each drag connector applies to its body at the current state, N (minus its output)."""
+    """ECI force each drag connector applies to its body at the current state, N: the connector works in
+    the body frame (marker 0 on the body, docs/model.md §9), so its output force is turned by the body's
+    rotation."""
     mbs = scene.mbs
     forces = []
     for k in range(mbs.systemData.NumberOfObjects()):
         item = mbs.GetObject(k)
         if item["objectType"] == "ConnectorRigidBodySpringDamper" and item["springForceTorqueUserFunction"]:
-            forces.append(-np.asarray(mbs.GetObjectOutput(k, exu.OutputVariableType.ForceLocal), float))
+            body = mbs.GetMarker(item["markerNumbers"][0])["bodyNumber"]
+            rotation = np.asarray(mbs.GetObjectOutputBody(body, exu.OutputVariableType.RotationMatrix), float)
+            local = np.asarray(mbs.GetObjectOutput(k, exu.OutputVariableType.ForceLocal), float)
+            forces.append(rotation.reshape(3, 3) @ local)
     return forces
 
 

@@ -7,10 +7,11 @@ act on a scene), :mod:`.install` (putting it on a scene, and its observables). d
 """
 
 from .atmosphere import VALLADO_TABLE_8_4, exponential_density
-from .drag import crossflow_drag, cylinder_drag, mean_cylinder_area_m2, point_drag, relative_wind
+from .drag import (crossflow_drag_terms, cylinder_drag_terms, force_from_terms, mean_cylinder_area_m2,
+                   point_drag_terms, relative_wind)
 from .install import environment_observables, install_environment
 from .j2 import j2_acceleration, j2_potential_energy
 
-__all__ = ["VALLADO_TABLE_8_4", "exponential_density", "crossflow_drag", "cylinder_drag", "mean_cylinder_area_m2",
-           "point_drag", "relative_wind", "environment_observables", "install_environment", "j2_acceleration",
+__all__ = ["VALLADO_TABLE_8_4", "exponential_density", "crossflow_drag_terms", "cylinder_drag_terms",
+           "force_from_terms", "mean_cylinder_area_m2", "point_drag_terms", "relative_wind", "environment_observables", "install_environment", "j2_acceleration",
            "j2_potential_energy"]

@@ -30,27 +30,24 @@ VALLADO_TABLE_8_4 = (
 
 def exponential_density(altitude_m, ops=NUMPY):
     """ρ(h), kg/m³, of Vallado's Table 8-4 at altitude h (m)."""
-    return density_at_radius(altitude_m, None, 0.0, ops)
+    return density_at_radius(altitude_m, 0.0, ops)
 
 
-def density_at_radius(altitude_m, radius_squared_m2, earth_radius_m: float, ops=NUMPY):
-    """ρ, kg/m³, at altitude h = |r| − R_E, the bands picked by comparing |r|² with (R_E + h0)² when
-    ``radius_squared_m2`` is given (no square root in each comparison of the symbolic tree), else h.
+def density_at_radius(radius_m, earth_radius_m: float, ops=NUMPY):
+    """ρ, kg/m³, at the distance |r| from the Earth's centre: altitude h = |r| − R_E.
 
-    Written as ρ = exp(c_k − h/H_k) with c_k = ln ρ0_k + h0_k/H_k: two selections of the band's constants
-    (a nested IfThenElse each, from the top band down, so orbital altitudes meet their band after a
-    few comparisons) and one exponential; the symbolic tree stays small (see ops).
+    Written as ρ = exp(c_k − h/H_k) with c_k = ln ρ0_k + h0_k/H_k, one nested selection from the top band
+    down: Exudyn's IfThenElse evaluates only the branch it takes (measured), so an altitude meets its
+    band after the comparisons with the bands above it and one exponential is evaluated.
     """
+    altitude = radius_m - earth_radius_m
     c, inverse_scale = _band_constants(0)
-    c, inverse_scale = ops.const(c), ops.const(inverse_scale)
+    density = ops.exp(c - altitude * inverse_scale)
     for k in range(1, len(VALLADO_TABLE_8_4)):
-        base_m = 1e3 * VALLADO_TABLE_8_4[k][0]
-        above = (altitude_m >= base_m if radius_squared_m2 is None
-                 else radius_squared_m2 >= (earth_radius_m + base_m) ** 2)
-        ck, ik = _band_constants(k)
-        c = ops.where(above, ops.const(ck), c)
-        inverse_scale = ops.where(above, ops.const(ik), inverse_scale)
-    return ops.exp(c - altitude_m * inverse_scale)
+        c, inverse_scale = _band_constants(k)
+        density = ops.where(radius_m >= earth_radius_m + 1e3 * VALLADO_TABLE_8_4[k][0],
+                            ops.exp(c - altitude * inverse_scale), density)
+    return density
 
 
 def _band_constants(k: int) -> tuple[float, float]:

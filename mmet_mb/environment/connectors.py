@@ -1,15 +1,19 @@
 """The Exudyn items that apply J2 and drag: connectors from the Earth's centre with symbolic force laws.
 
-A connector from the ground marker at the origin to a body's marker sees that marker's ECI position
-(its displacement from the origin), its velocity and, for a rigid marker, its attitude. Its spring
-force user function can therefore compute any force F(r, v, attitude) on the marker, and as an Exudyn
-*symbolic* user function it runs in C++ at every stage (docs/model.md §9). Measured sign convention:
-the connector applies minus the returned vector to its second marker, so the functions return −F.
+Each item is a connector between the Earth's centre and a body, whose spring force user function computes
+the force from the state it sees; as an Exudyn *symbolic* user function it runs in C++ at every stage
+(docs/model.md §9).
 
-* :func:`add_position_force` — ``ObjectConnectorCartesianSpringDamper`` on a position marker: F(r, v).
-* :func:`add_attitude_force` — ``ObjectConnectorRigidBodySpringDamper`` on a rigid marker: F(r, v, R),
-  with R rebuilt from the connector's relative rotation (intrinsic X-Y-Z Tait–Bryan angles, measured).
-  Only the force is returned (torque 0); the force acts at the marker, so the body feels its moment.
+* :func:`add_position_force` — ``ObjectConnectorCartesianSpringDamper`` from the Earth's centre to a
+  position marker: it sees the marker's ECI position and velocity and returns −F (measured: the connector
+  applies minus the returned vector to its second marker).
+* :func:`add_body_frame_force` — ``ObjectConnectorRigidBodySpringDamper`` from a body's rigid marker at
+  its node (marker 0) to the Earth's centre (marker 1), non-intrinsic. It sees, in the body frame
+  (measured on a rotated, moving, spinning body): displacement −Rᵀr, velocity −Rᵀv, angular velocity
+  −ω_body, and the X-Y-Z Tait–Bryan angles (a, b, c) of Rᵀ; it applies the returned (f, τ) to the body
+  as the force R f at the node and the body-frame torque τ. So every body-fixed direction and lever is a
+  constant and the only trigonometry is the Earth's pole in the body frame, Rᵀẑ = (sin b, −sin a cos b,
+  cos a cos b), the third column of R_x(a) R_y(b) R_z(c).
 """
 
 from __future__ import annotations
@@ -21,45 +25,7 @@ from exudyn.itemInterface import (
     ObjectGround, VObjectConnectorCartesianSpringDamper, VObjectConnectorRigidBodySpringDamper,
 )
 
-from .ops import SYMBOLIC, _esym
-
-_MINUS_FORCE_NO_TORQUE = _esym.Matrix([[-1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0],
-                                       [0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
-
-
-def rotate_xyz(angles, u, ops=SYMBOLIC):
-    """R u with R = R_x(a) R_y(b) R_z(c) (intrinsic X-Y-Z Tait–Bryan angles (a, b, c)); u a constant 3-vector.
-
-    Terms with a zero component of u are left out of the expression (fewer trigonometric calls: a
-    symbolic tree evaluates every occurrence, see ops).
-    """
-    a, b, c = angles[0], angles[1], angles[2]
-
-    def combine(terms):
-        terms = [(coefficient, factor) for coefficient, factor in terms if not _is_zero(coefficient)]
-        if not terms:
-            return 0.0
-        total = _scaled(*terms[0])
-        for coefficient, factor in terms[1:]:
-            total = total + _scaled(coefficient, factor)
-        return total
-    x1 = combine([(u[0], ops.cos(c)), (-u[1], ops.sin(c))])                  # R_z
-    y1 = combine([(u[0], ops.sin(c)), (u[1], ops.cos(c))])
-    z1 = u[2]
-    x2 = combine([(x1, ops.cos(b)), (z1, ops.sin(b))])                       # R_y
-    z2 = combine([(x1, -1.0 * ops.sin(b)), (z1, ops.cos(b))])
-    return x2, combine([(y1, ops.cos(a)), (z2, -1.0 * ops.sin(a))]), combine([(y1, ops.sin(a)), (z2, ops.cos(a))])
-
-
-def _is_zero(value) -> bool:
-    return isinstance(value, (int, float)) and value == 0.0
-
-
-def _scaled(coefficient, factor):
-    """coefficient · factor, without the multiplication when the coefficient is the number 1."""
-    if isinstance(coefficient, (int, float)) and coefficient == 1.0:
-        return factor
-    return coefficient * factor
+from .ops import _esym
 
 
 def add_position_force(scene, body: int, local_position, force_law, keep: list) -> int:
@@ -78,6 +44,14 @@ def add_position_force(scene, body: int, local_position, force_law, keep: list) 
     return item
 
 
+def distance_from_centre(displacement, rho=None):
+    """|r + ρ| (m) of the point ρ of the frame the connector's displacement d = ∓r is given in: one
+    NormL2 of d (− ρ when r = −d), the cheapest tree for a distance used several times (ops)."""
+    if rho is None or not np.any(rho):
+        return displacement.NormL2()
+    return (displacement - _esym.Vector([float(c) for c in rho])).NormL2()
+
+
 def _ground_frame_marker(scene) -> int:
     """A rigid marker at the Earth's centre with the ECI axes (created once per scene)."""
     cached = getattr(scene, "_environment_ground_rigid_marker", None)
@@ -89,26 +63,27 @@ def _ground_frame_marker(scene) -> int:
     return cached
 
 
-def add_attitude_force(scene, body: int, local_position, force_law, keep: list) -> int:
-    """A connector applying ``force_law(r, v, rotate) -> F`` (symbolic, N) at a point of rigid ``body``.
-
-    ``rotate(u)`` maps a constant vector of the body frame to ECI components.
-    """
+def add_body_frame_force(scene, body: int, force_law, keep: list) -> int:
+    """A connector applying ``force_law(r, v, omega, pole, distance)`` -> (f, τ) (a symbolic 6-vector in
+    the body frame: N, N m) to rigid ``body`` at its node; the arguments are the body-frame position,
+    velocity and angular velocity (m, m/s, rad/s) and the Earth's pole Rᵀẑ, each as three symbolic
+    components, and ``distance(rho)``, |r + ρ| of a point ρ of the body frame (m)."""
     mbs = scene.mbs
-    earth = _ground_frame_marker(scene)
-    marker = mbs.AddMarker(MarkerBodyRigid(bodyNumber=body, localPosition=[float(v) for v in local_position]))
+    marker = mbs.AddMarker(MarkerBodyRigid(bodyNumber=body, localPosition=[0.0, 0.0, 0.0]))
     item = mbs.AddObject(ObjectConnectorRigidBodySpringDamper(
-        markerNumbers=[earth, marker], stiffness=np.zeros((6, 6)), damping=np.zeros((6, 6)),
+        markerNumbers=[marker, _ground_frame_marker(scene)], stiffness=np.zeros((6, 6)), damping=np.zeros((6, 6)),
         useIntrinsicFormulation=False, visualization=VObjectConnectorRigidBodySpringDamper(show=False)))
 
     def force_torque(mbs_, t, item_number, displacement, rotation, velocity, angular_velocity, stiffness, damping,
                      rot_joint0, rot_joint1, offset):
-        # (−F, 0): a constant 6×3 matrix times the force vector evaluates the force once
-        return _MINUS_FORCE_NO_TORQUE * force_law(displacement, velocity, lambda u: rotate_xyz(rotation, u))
+        a, b = rotation[0], rotation[1]
+        pole = (_esym.sin(b), -1.0 * _esym.sin(a) * _esym.cos(b), _esym.cos(a) * _esym.cos(b))
+        r, v, omega = ([-1.0 * vector[k] for k in range(3)] for vector in (displacement, velocity, angular_velocity))
+        return force_law(r, v, omega, pole, lambda rho: distance_from_centre(displacement, rho))
     symbolic = CreateSymbolicUserFunction(mbs, force_torque, "springForceTorqueUserFunction", item)
     mbs.SetObjectParameter(item, "springForceTorqueUserFunction", symbolic)
     keep.append(symbolic)
     return item
 
 
-__all__ = ["rotate_xyz", "add_position_force", "add_attitude_force"]
+__all__ = ["add_position_force", "add_body_frame_force", "distance_from_centre"]

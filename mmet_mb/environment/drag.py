@@ -1,6 +1,6 @@
 """Aerodynamic drag on a body or a tether piece in an atmosphere that co-rotates with the Earth.
 
-    v_rel = v − ω_E ẑ × r = (v_x + ω_E y, v_y − ω_E x, v_z)                     (relative wind, m/s)
+    v_rel = v − ω_E ẑ × r                                                         (relative wind, m/s)
     F     = −½ ρ(h) C_D A |v_rel| v_rel                                          (N)
 
 (Vallado, *Fundamentals of Astrodynamics and Applications*, 4th ed., 2013, eq. 8-30.) The projected
@@ -14,26 +14,35 @@ area A depends on the shape and its attitude against the wind direction ŵ = v_r
 * a tether piece of diameter d and length ℓ along û: only the cross-flow component counts
   (the independence principle), F = −½ ρ C_D d ℓ |v_n| v_n with v_n = v_rel − (v_rel·û) û.
 
-Every function takes components (x, y, z) so that it runs on numpy arrays and on symbolic expressions
-(:mod:`mmet_mb.environment.ops`).
+Every law is written as *terms* (s, B): F/ρ = Σ s(v_rel) · B v_rel, with B a constant 3×3 matrix (I, or
+the cross-flow projector I − ûûᵀ) and s a scalar of v_rel. The directions â, û are constants of the
+frame the wind is given in (the body's frame, :mod:`.install`), so the same terms run on numpy arrays
+and in a symbolic tree (:mod:`.ops`). The wind is a tuple of components, and a constant matrix times it
+is summed over the matrix's nonzero entries only: in a symbolic tree each component is evaluated where it
+is used, so a projector with a zero row (a direction along a frame axis, as every tether piece and body
+axis of the built models is) leaves out a whole component.
 """
 
 from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from .ops import NUMPY
 
 
-def relative_wind(position, velocity, earth_rotation_rad_s: float):
-    """v − ω_E ẑ × r, m/s, as a component tuple."""
-    # indexing, not unpacking: symbolic vectors do not iterate
-    x, y, vx, vy, vz = position[0], position[1], velocity[0], velocity[1], velocity[2]
-    return vx + earth_rotation_rad_s * y, vy - earth_rotation_rad_s * x, vz
+def relative_wind(position, velocity, earth_rotation_rad_s: float, pole=None):
+    """v − ω_E p̂ × r, m/s, as components; p̂ the Earth's pole in the frame of r and v (None: ECI, ẑ).
 
-
-def _norm(v, ops):
-    return ops.sqrt(ops.square(v[0]) + ops.square(v[1]) + ops.square(v[2]))
+    ``position``, ``velocity`` and ``pole`` are indexed by component (numbers, arrays or symbolic).
+    """
+    r, v, w = position, velocity, earth_rotation_rad_s
+    if pole is None:
+        return v[0] + w * r[1], v[1] - w * r[0], v[2]
+    p = pole
+    return (v[0] - w * (p[1] * r[2] - p[2] * r[1]), v[1] - w * (p[2] * r[0] - p[0] * r[2]),
+            v[2] - w * (p[0] * r[1] - p[1] * r[0]))
 
 
 def mean_cylinder_area_m2(radius_m: float, length_m: float) -> float:
@@ -41,32 +50,67 @@ def mean_cylinder_area_m2(radius_m: float, length_m: float) -> float:
     return 0.25 * (2.0 * math.pi * radius_m**2 + 2.0 * math.pi * radius_m * length_m)
 
 
-def point_drag(wind, density, drag_coefficient: float, area_m2: float, ops=NUMPY):
-    """F = −½ ρ C_D A |v_rel| v_rel, N, for a fixed area (an ``ops.vector``)."""
-    return (-0.5 * drag_coefficient * area_m2 * density * _norm(wind, ops)) * ops.vector(wind)
+def times(matrix, components) -> tuple:
+    """A constant matrix times a vector given by components, summed over the nonzero entries only
+    (a row of zeros gives the number 0.0)."""
+    rows = []
+    for row in np.asarray(matrix, float):
+        total = 0.0
+        for entry, component in zip(row, components):
+            if entry == 0.0:
+                continue
+            part = component if entry == 1.0 else float(entry) * component
+            total = part if isinstance(total, float) and total == 0.0 else total + part
+        rows.append(total)
+    return tuple(rows)
 
 
-def cylinder_drag(wind, axis, density, drag_coefficient: float, radius_m: float, length_m: float, ops=NUMPY):
-    """Drag on a solid cylinder with unit axis ``axis`` (components), N: silhouette area against the wind."""
-    speed2 = ops.square(wind[0]) + ops.square(wind[1]) + ops.square(wind[2])
-    along = wind[0] * axis[0] + wind[1] * axis[1] + wind[2] * axis[2]      # |v_rel| (â·ŵ)
-    across = ops.sqrt(ops.abs(speed2 - ops.square(along)))               # |v_rel| √(1 − (â·ŵ)²)
-    # A·|v_rel| = 2 r L |v_rel| √(1 − (â·ŵ)²) + π r² |v_rel| |â·ŵ|
-    area_speed = 2.0 * radius_m * length_m * across + math.pi * radius_m**2 * ops.abs(along)
-    return (-0.5 * drag_coefficient * density * area_speed) * ops.vector(wind)
+def norm(components, ops=NUMPY):
+    """|x| of a vector given by components (zero numbers left out)."""
+    squares = [ops.square(c) for c in components if not (isinstance(c, float) and c == 0.0)]
+    total = squares[0]
+    for square in squares[1:]:
+        total = total + square
+    return ops.sqrt(total)
 
 
-def crossflow_drag(wind, direction, density, drag_coefficient: float, diameter_m: float, length_m: float,
-                   ops=NUMPY):
-    """Cross-flow drag on a tether piece along the unit vector ``direction``, N.
-
-    With s = v_rel·û: |v_n| = √(|v_rel|² − s²) and v_n = v_rel − s û (s once per use, see ops).
-    """
-    speed2 = ops.square(wind[0]) + ops.square(wind[1]) + ops.square(wind[2])
-    along = wind[0] * direction[0] + wind[1] * direction[1] + wind[2] * direction[2]
-    normal_speed = ops.sqrt(ops.abs(speed2 - ops.square(along)))
-    factor = -0.5 * drag_coefficient * diameter_m * length_m * density * normal_speed
-    return factor * (ops.vector(wind) - along * ops.vector(direction))
+def _projector(direction) -> tuple[np.ndarray, np.ndarray]:
+    """(ûûᵀ, I − ûûᵀ) of a unit vector: the along and across parts of a vector."""
+    u = np.asarray(direction, float)
+    along = np.outer(u, u)
+    return along, np.eye(3) - along
 
 
-__all__ = ["relative_wind", "mean_cylinder_area_m2", "point_drag", "cylinder_drag", "crossflow_drag"]
+def point_drag_terms(wind, drag_coefficient: float, area_m2: float, ops=NUMPY) -> list:
+    """A fixed area: s = −½ C_D A |v_rel|, B = I."""
+    return [(-0.5 * drag_coefficient * area_m2 * norm(wind, ops), np.eye(3))]
+
+
+def cylinder_drag_terms(wind, axis, drag_coefficient: float, radius_m: float, length_m: float, ops=NUMPY) -> list:
+    """A solid cylinder along ``axis``: A·|v_rel| = 2 r L |v_rel − (v_rel·â)â| + π r² |v_rel·â|, B = I."""
+    along, across = _projector(axis)
+    area_speed = (2.0 * radius_m * length_m * norm(times(across, wind), ops)
+                  + math.pi * radius_m**2 * norm(times(along, wind), ops))
+    return [(-0.5 * drag_coefficient * area_speed, np.eye(3))]
+
+
+def crossflow_drag_terms(wind, direction, drag_coefficient: float, diameter_m: float, length_m: float,
+                         ops=NUMPY) -> list:
+    """A tether piece along ``direction``: s = −½ C_D d ℓ |v_n|, B = I − ûûᵀ (so B v_rel = v_n)."""
+    across = _projector(direction)[1]
+    return [(-0.5 * drag_coefficient * diameter_m * length_m * norm(times(across, wind), ops), across)]
+
+
+def force_from_terms(terms, wind, ops=NUMPY, lift=None):
+    """Σ s · (lift B) v_rel as an ``ops`` vector: the force per unit density (lift None) or a constant map
+    of it, e.g. the 6×3 [I; ρ̃] that gives force and moment about a point at once."""
+    total = None
+    for scale, matrix in terms:
+        mapped = matrix if lift is None else np.asarray(lift, float) @ matrix
+        term = scale * ops.vector(times(mapped, wind))
+        total = term if total is None else total + term
+    return total
+
+
+__all__ = ["relative_wind", "mean_cylinder_area_m2", "times", "norm", "point_drag_terms", "cylinder_drag_terms",
+           "crossflow_drag_terms", "force_from_terms"]

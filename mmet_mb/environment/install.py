@@ -7,7 +7,9 @@ are off (no item, no observable: results stay bit-identical). Otherwise it adds,
   Where the builder's native point-mass connector pulls the same mass at the same point, that one is
   switched off (``activeConnector``) and the symbolic connector applies the point-mass field and J2
   together (one item instead of two; the point-mass part is the same formula, to round-off);
-* drag: one symbolic connector per drag piece (a rigid connector when the piece needs the attitude);
+* drag: one symbolic connector per node that has drag pieces: on a rigid node a body-frame rigid-body
+  connector with all its pieces as force and moment about the node (:func:`.connectors.add_body_frame_force`),
+  on a point node a Cartesian one;
 * observables: ``E_grav_J2`` (J2 potential energy, J, an energy-audit term), ``P_drag`` (W),
   ``drag_force_max`` (largest drag force on one piece, N) and ``density_com`` (ρ at the centre of mass,
   kg/m³); the simulation integrates ``W_drag`` = ∫ P_drag dt (J) like the motor work.
@@ -23,35 +25,51 @@ import math
 import numpy as np
 
 from .atmosphere import density_at_radius, exponential_density
-from .connectors import add_attitude_force, add_position_force
-from .drag import crossflow_drag, cylinder_drag, point_drag, relative_wind
+from .connectors import add_body_frame_force, add_position_force, distance_from_centre
+from .drag import (crossflow_drag_terms, cylinder_drag_terms, force_from_terms, norm, point_drag_terms,
+                   relative_wind, times)
 from .j2 import gravity_with_j2_acceleration, j2_acceleration, j2_potential_energy
 from .ops import NUMPY, SYMBOLIC
 from .pieces import DragPiece, drag_pieces, j2_points
 
 
-def piece_drag_force(piece: DragPiece, r, v, rotate, p, ops=NUMPY):
-    """Drag force on one piece at ECI position r and velocity v (component tuples), N, as an ``ops.vector``.
+def piece_kinematics(piece: DragPiece, r, v, omega):
+    """(position, velocity) components of a piece's point from its node's r, v, ω (indexed by component,
+    one frame: m, m/s, rad/s): r + ρ and v + ω × ρ, ρ the piece's point in the node frame."""
+    rho = np.asarray(piece.local_position, float)
+    if not rho.any():
+        return (r[0], r[1], r[2]), (v[0], v[1], v[2])
+    arm_velocity = times(-_skew(rho), (omega[0], omega[1], omega[2]))          # ω × ρ = −ρ̃ ω
+    return (tuple(r[k] + float(rho[k]) for k in range(3)),
+            tuple(v[k] if isinstance(arm_velocity[k], float) else v[k] + arm_velocity[k] for k in range(3)))
 
-    ``rotate(u)`` maps a node-frame vector to ECI components (unused for pieces without attitude). The
-    parts are summed per unit density and multiplied by ρ once (one density per piece, see ops).
+
+def piece_drag_force(piece: DragPiece, r, v, omega, pole, p, ops=NUMPY, lift=None, distance=None):
+    """Drag on one piece in its node's frame, N, as an ``ops`` vector (or ``lift`` times it, see
+    drag.force_from_terms): r, v, ω the node's position, velocity and angular velocity and ``pole`` the
+    Earth's pole, all in the node's frame, where the piece's directions are constants (``pole`` None: ECI,
+    for a point node, whose pieces sit at its centre). The parts are summed per unit density and
+    multiplied by ρ once. ``distance(ρ)``: |r + ρ| where the connector has a cheaper expression for it
+    (connectors.distance_from_centre).
     """
     env = p.environment
-    wind = relative_wind(r, v, env.earth_rotation_rad_s)
-    radius2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2]
-    altitude = ops.sqrt(radius2) - p.orbit.earth_radius_m
+    position, velocity = piece_kinematics(piece, r, v, omega)
+    wind = relative_wind(position, velocity, env.earth_rotation_rad_s, pole)
     cd = env.drag_coefficient
-    parts = []
+    terms = []
     if piece.fixed_area_m2 > 0.0:
-        parts.append(point_drag(wind, 1.0, cd, piece.fixed_area_m2, ops))
+        terms += point_drag_terms(wind, cd, piece.fixed_area_m2, ops)
     for radius, length, axis in piece.cylinders:
-        parts.append(cylinder_drag(wind, rotate(axis), 1.0, cd, radius, length, ops))
+        terms += cylinder_drag_terms(wind, axis, cd, radius, length, ops)
     for diameter, length, direction in piece.tether_halves:
-        parts.append(crossflow_drag(wind, rotate(direction), 1.0, cd, diameter, length, ops))
-    total = parts[0]
-    for part in parts[1:]:
-        total = total + part
-    return density_at_radius(altitude, radius2, p.orbit.earth_radius_m, ops) * total
+        terms += crossflow_drag_terms(wind, direction, cd, diameter, length, ops)
+    radius = norm(position, ops) if distance is None else distance(piece.local_position)
+    return density_at_radius(radius, p.orbit.earth_radius_m, ops) * force_from_terms(terms, wind, ops, lift)
+
+
+def _skew(u: np.ndarray) -> np.ndarray:
+    """ũ with ũ x = u × x."""
+    return np.array([[0.0, -u[2], u[1]], [u[2], 0.0, -u[0]], [-u[1], u[0], 0.0]])
 
 
 def _point_key(body: int, position) -> tuple:
@@ -104,23 +122,42 @@ def install_environment(scene) -> None:
                 else:
                     law = j2_acceleration
                 def force(r, v, m=float(mass), law=law):
-                    return m * law(r[0], r[1], r[2], mu, j2, radius, SYMBOLIC)
+                    return m * law(r, mu, j2, radius, SYMBOLIC)
                 add_position_force(scene, node.body, position, force, keep)
     if env.drag:
         from ..simulation import current_states
         pieces, left_out = drag_pieces(scene, current_states(scene, 0.0))
         record["drag_pieces"] = pieces
         scene.results_attrs["drag_tether_halves_left_out"] = left_out
-        for piece in pieces:
-            node = scene.node(piece.node_name)
-            if piece.needs_attitude:
-                law = (lambda r, v, rotate, piece=piece: piece_drag_force(piece, r, v, rotate, p, SYMBOLIC))
-                add_attitude_force(scene, node.body, piece.local_position, law, keep)
-            else:
-                law = (lambda r, v, piece=piece: piece_drag_force(piece, r, v, None, p, SYMBOLIC))
-                add_position_force(scene, node.body, piece.local_position, law, keep)
+        for node in scene.nodes:
+            mine = [piece for piece in pieces if piece.node_name == node.name]
+            if mine:
+                _add_node_drag(scene, node, mine, keep)
     scene.environment = record
     scene.extra_observables.append(environment_observables)
+
+
+def _add_node_drag(scene, node, pieces: list[DragPiece], keep: list) -> None:
+    """All drag on one node: a rigid node's pieces in one body-frame connector (force and moment about the
+    node: lift [I; ρ̃]); a point node's (fixed areas at its centre) in one ECI connector."""
+    p = scene.params
+    if node.kind == "rigid":
+        lifts = [np.vstack([np.eye(3), _skew(np.asarray(piece.local_position, float))]) for piece in pieces]
+
+        def law(r, v, omega, pole, distance):
+            total = piece_drag_force(pieces[0], r, v, omega, pole, p, SYMBOLIC, lifts[0], distance)
+            for piece, lift in zip(pieces[1:], lifts[1:]):
+                total = total + piece_drag_force(piece, r, v, omega, pole, p, SYMBOLIC, lift, distance)
+            return total
+        add_body_frame_force(scene, node.body, law, keep)
+        return
+    for piece in pieces:
+        if piece.needs_attitude or np.asarray(piece.local_position, float).any():
+            raise ValueError(f"drag piece on point node {node.name!r} needs an attitude")   # pieces.py never makes one
+
+        def law(r, v, piece=piece):
+            return piece_drag_force(piece, r, v, None, None, p, SYMBOLIC, distance=lambda rho: distance_from_centre(r))
+        add_position_force(scene, node.body, piece.local_position, law, keep)
 
 
 def environment_observables(states) -> dict[str, np.ndarray]:
@@ -140,12 +177,15 @@ def environment_observables(states) -> dict[str, np.ndarray]:
         power = np.zeros(len(states.t))
         largest = np.zeros(len(states.t))
         for piece in record["drag_pieces"]:
-            r = states.point(piece.node_name, piece.local_position)
-            v = states.point_velocity(piece.node_name, piece.local_position)
-            R = states.rotation[piece.node_name]
-            force = piece_drag_force(piece, tuple(r.T), tuple(v.T), lambda u: tuple((R @ u).T), p).T
-            power += np.einsum("ni,ni->n", force, v)
-            largest = np.maximum(largest, np.linalg.norm(force, axis=1))
+            name = piece.node_name
+            R = states.rotation[name]
+            # the node's state in its own frame, (3, n), where the solver's connector evaluates the force
+            r, v = np.einsum("nji,nj->in", R, states.position[name]), np.einsum("nji,nj->in", R, states.velocity[name])
+            omega, pole = states.omega_local[name].T, R[:, 2, :].T
+            force = piece_drag_force(piece, r, v, omega, pole, p)
+            velocity = np.stack(piece_kinematics(piece, r, v, omega)[1])
+            power += np.sum(force * velocity, axis=0)            # frame-independent: F·v of the piece's point
+            largest = np.maximum(largest, np.sqrt(np.sum(force * force, axis=0)))
         masses = np.array([n.mass_kg for n in scene.nodes])
         r_com = sum(m * states.position[n.name] for m, n in zip(masses, scene.nodes)) / masses.sum()
         out["P_drag"] = power
@@ -154,4 +194,4 @@ def environment_observables(states) -> dict[str, np.ndarray]:
     return out
 
 
-__all__ = ["install_environment", "environment_observables", "piece_drag_force"]
+__all__ = ["install_environment", "environment_observables", "piece_drag_force", "piece_kinematics"]

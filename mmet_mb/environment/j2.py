@@ -22,26 +22,31 @@ from __future__ import annotations
 from .ops import NUMPY
 
 
-def j2_acceleration(x, y, z, mu: float, j2: float, radius_m: float, ops=NUMPY):
-    """The J2 acceleration at ECI position (x, y, z), m, as an ``ops.vector`` (a_x, a_y, a_z), m/s²."""
-    r2 = x * x + y * y + z * z
-    r = ops.sqrt(r2)
-    k = -1.5 * j2 * mu * radius_m * radius_m / (r2 * r2 * r)
-    zz = 5.0 * z * z / r2
-    return k * ops.vector((x * (1.0 - zz), y * (1.0 - zz), z * (3.0 - zz)))
+def j2_acceleration(r, mu: float, j2: float, radius_m: float, ops=NUMPY):
+    """The J2 acceleration at the ECI position vector r (an ``ops`` vector, m), m/s²:
 
+        a_J2 = −μ c/|r|⁵ · ((1 − 5z²/|r|²) r + (0, 0, 2z)),   c = (3/2) J2 R²
 
-def gravity_with_j2_acceleration(x, y, z, mu: float, j2: float, radius_m: float, ops=NUMPY):
-    """Point-mass field plus J2, −μ r/r³ + a_J2, as an ``ops.vector``, m/s²: one expression for both, so
-    a mass whose native point-mass connector is switched off costs one connector, not two.
-
-        a = −μ/r³ · (x (1 + g (1 − 5z²/r²)), y (1 + g (1 − 5z²/r²)), z (1 + g (3 − 5z²/r²))),  g = (3/2) J2 R²/r²
+    (the three components above, regrouped so that r is used as one vector, each power of |r| from
+    its own norm: the cheapest symbolic tree measured, see ops).
     """
-    r2 = x * x + y * y + z * z
-    g = 1.5 * j2 * radius_m * radius_m / r2
-    zz = 5.0 * z * z / r2
-    return (-mu * ops.pow(r2, -1.5)) * ops.vector((x * (1.0 + g * (1.0 - zz)), y * (1.0 + g * (1.0 - zz)),
-                                                   z * (1.0 + g * (3.0 - zz))))
+    c = 1.5 * j2 * radius_m * radius_m
+    z = r[2]
+    along_r = (-mu * c) * ops.pow(ops.norm(r), -5.0) * (1.0 - 5.0 * z * z * ops.pow(ops.norm(r), -2.0))
+    return along_r * r + ops.vector((0.0, 0.0, (-2.0 * mu * c) * z * ops.pow(ops.norm(r), -5.0)))
+
+
+def gravity_with_j2_acceleration(r, mu: float, j2: float, radius_m: float, ops=NUMPY):
+    """Point-mass field plus J2, −μ r/|r|³ + a_J2, m/s²: one expression for both, so a mass whose native
+    point-mass connector is switched off costs one connector, not two.
+
+        a = −μ/|r|³ · (1 + c/|r|² (1 − 5z²/|r|²)) r − (0, 0, 2 μ c z/|r|⁵),   c = (3/2) J2 R²
+    """
+    c = 1.5 * j2 * radius_m * radius_m
+    z = r[2]
+    along_r = -mu * ops.pow(ops.norm(r), -3.0) * (
+        1.0 + c * ops.pow(ops.norm(r), -2.0) * (1.0 - 5.0 * z * z * ops.pow(ops.norm(r), -2.0)))
+    return along_r * r + ops.vector((0.0, 0.0, (-2.0 * mu * c) * z * ops.pow(ops.norm(r), -5.0)))
 
 
 def j2_potential_energy(x, y, z, mass_kg, mu: float, j2: float, radius_m: float, ops=NUMPY):

@@ -39,7 +39,7 @@ class DragPiece:
 
     def add_tether_half(self, diameter_m: float, length_m: float, direction) -> None:
         """Add half a segment; one parallel to a half already here (either sense: cross-flow drag is even in
-        the direction) only lengthens it, so a chain point's two halves cost one rotation, not two."""
+        the direction) only lengthens it, so a chain point's two halves cost one drag term, not two."""
         for k, (d, length, u) in enumerate(self.tether_halves):
             if d == diameter_m and abs(abs(float(np.dot(u, direction))) - 1.0) < 1e-12:
                 self.tether_halves[k] = (d, length + length_m, u)
@@ -121,8 +121,9 @@ def drag_pieces(scene, states0) -> tuple[list[DragPiece], int]:
                 left_out += 1
                 continue
             local_direction = states0.rotation[node.name][0].T @ direction
-            # round-off components (1e-17 for a chain point aligned with the tether) would cost a full
-            # rotation in the symbolic force; they are exactly zero in the built geometry
+            # round-off components (1e-17 for a chain point aligned with the tether) would fill the
+            # projector's zero row (a whole wind component more in the symbolic force, drag.py); they are
+            # exactly zero in the built geometry
             local_direction = np.where(np.abs(local_direction) < 1e-12, 0.0, local_direction)
             local_direction /= np.linalg.norm(local_direction)
             piece(node.name, end.local_position).add_tether_half(diameter, 0.5 * length, local_direction)

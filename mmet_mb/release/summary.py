@@ -1,5 +1,13 @@
 """The two-body view of a release: per-body osculating elements, Δv, the re-entry check, the printed table.
 
+With ``environment.j2`` on, every row also gets its first-order J2 mean elements (Brouwer 1959 in
+Lyddane's 1963 form, as Schaub & Junkins, *Analytical Mechanics of Space Systems*, 4th ed., 2018, App. F;
+mmet_mb.environment.mean_elements): ``release_X_mean_a_m``, ``_mean_e``, ``_mean_i_rad``,
+``_mean_raan_rad``, ``_mean_argp_rad``, ``_mean_M_rad`` (NaN where they are undefined: near the critical
+inclination, unbound orbits), next to the osculating ones; ``release_mean_elements`` names the theory.
+The osculating elements of a J2 orbit swing by O(J2) over each orbit (±6 km in a at the default orbit),
+the mean ones are constant to O(J2²) (tests/test_environment_mean_elements.py).
+
 Also the two-body observables (``eps_*``, ``h_*``) that every phase of a release run records.
 """
 
@@ -12,6 +20,7 @@ import numpy as np
 import xarray as xr
 
 from .. import orbit as kepler
+from ..environment.mean_elements import mean_elements
 from ..errors import ParameterError
 from ..observables import States, scalar_observables
 from ..parameters import REENTRY_MARGIN_M
@@ -78,6 +87,19 @@ def _element_attrs(prefix: str, r: np.ndarray, v: np.ndarray, mu: float) -> dict
     return {f"{prefix}_{k}": float(x) for k, x in zip(_ELEMENT_KEYS, values)}
 
 
+_MEAN_KEYS = ("a_m", "e", "i_rad", "raan_rad", "argp_rad", "M_rad")
+MEAN_ELEMENTS_THEORY = "Brouwer-Lyddane, first order in J2 (Schaub & Junkins 2018, App. F)"
+
+
+def _mean_attrs(prefix: str, r: np.ndarray, v: np.ndarray, p) -> dict:
+    """``{prefix}_mean_*`` of the state, J2 about +Z (NaN where undefined)."""
+    env = p.environment
+    mean = mean_elements(r, v, p.orbit.mu, env.j2_coefficient, env.j2_reference_radius_m)
+    values = ((math.nan,) * len(_MEAN_KEYS) if mean is None else
+              (mean.a_m, mean.e, mean.inclination, mean.raan, mean.arg_perigee, mean.mean_anomaly))
+    return {f"{prefix}_mean_{k}": float(x) for k, x in zip(_MEAN_KEYS, values)}
+
+
 def summarise_release(scene: Scene, states: States, *, warn: bool = True) -> dict:
     """Flat release summary (attribute names in the module doc) from the state at the release."""
     p = scene.params
@@ -96,12 +118,18 @@ def summarise_release(scene: Scene, states: States, *, warn: bool = True) -> dic
                    release_spin_rate_inertial_rad_s=float(obs["psi_dot"][0]) + float(
                        np.cross(r_sys, v_sys) @ normal / (r_sys @ r_sys)))
     out.update(_element_attrs("release_system", r_sys, v_sys, mu))
+    with_mean = p.environment.j2
+    if with_mean:
+        out["release_mean_elements"] = MEAN_ELEMENTS_THEORY
+        out.update(_mean_attrs("release_system", r_sys, v_sys, p))
     groups = [(name, [name]) for name in payloads] + ([("facility", facility)] if facility else [])
     names = ["system"]
     for key, members in groups:
         r, v, mass = centre_of_mass(states, members)
         r, v = r[0], v[0]
         out.update(_element_attrs(f"release_{key}", r, v, mu))
+        if with_mean:
+            out.update(_mean_attrs(f"release_{key}", r, v, p))
         dv = v - v_sys
         out.update({f"release_{key}_mass_kg": mass, f"release_{key}_dv_m_s": float(np.linalg.norm(dv)),
                     f"release_{key}_dv_radial_m_s": float(dv @ radial), f"release_{key}_dv_along_m_s": float(dv @ along),
@@ -162,8 +190,13 @@ def release_table(results: Results | xr.Dataset | dict) -> str:
         lines.append(f"{label:<10} {mass:>9.1f} {g('a_m') / 1e3:>11.3f} {g('e'):>9.6f} {g('r_per_m') / 1e3:>10.3f} "
                      f"{g('r_apo_m') / 1e3:>11.3f} {deg(g('i_rad')):>7.3f} {deg(g('argp_rad')) % 360:>8.3f} "
                      f"{deg(g('nu_rad')) % 360:>8.3f} {g('period_s'):>9.1f}{dv}")
+        if f"release_{key}_mean_a_m" in s:
+            lines.append(f"{'  mean':<10} {'':>9} {g('mean_a_m') / 1e3:>11.3f} {g('mean_e'):>9.6f} {'':>10} {'':>11} "
+                         f"{deg(g('mean_i_rad')):>7.3f} {deg(g('mean_argp_rad')) % 360:>8.3f}")
     lines.append("* system: the whole system's centre of mass just before the cut (the pre-release orbit); "
                  "Δv relative to its velocity (radial, along-track, normal)")
+    if "release_mean_elements" in s:
+        lines.append(f"  mean: J2 mean elements, {s['release_mean_elements']}; the rows above them osculating")
     floor, low = s["release_perigee_floor_m"], s.get("release_reentry_bodies", "")
     if low:
         lines.append(f"RE-ENTRY WARNING: perigee below {floor / 1e3:.1f} km ({_FLOOR_TEXT}): {low}")
