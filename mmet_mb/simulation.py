@@ -14,20 +14,25 @@ chunk a pre-step function records the system coordinates at each sample and call
 
 from __future__ import annotations
 
+import copy
 import math
+import warnings
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 import exudyn as exu
 from scipy.integrate import cumulative_simpson
 
 from . import checkpoints
+from .divergence import first_bad_observable, first_bad_state
 from .errors import ParameterError, SimulationDiverged
+from .interrupts import StopRequest, stop_on_signals
 from .observables import ANGLES, States, pose_arrays, scalar_observables
 from .orbit import spin_angle, time_of_orbits
 from .progress import progress_bar
 from .results import Results
-from .scene import Scene
+from .scene import Scene, Stop
 
 
 @dataclass(frozen=True)
@@ -93,56 +98,60 @@ def solver_settings(step_count: int, start: float, end: float, options: dict | N
 
 
 class _Recorder:
-    """Pre-step function: records q, q̇ every ``steps_per_sample`` steps and runs the scene's pre-step."""
+    """Pre-step function: records q, q̇ every ``steps_per_sample`` steps and runs the scene's pre-step.
 
-    def __init__(self, scene: Scene, n_coordinates: int):
+    It raises nothing (Exudyn turns an exception in a pre-step function into a solver failure): a stop
+    request (a signal, see :mod:`mmet_mb.interrupts`) or a re-run up to a chosen sample ends the solve by
+    returning False. Exudyn still takes the step whose pre-step function returns False, so it does that
+    on the step that closes a sample: the solve then ends on a sample, as a chunk does.
+    """
+
+    def __init__(self, scene: Scene, n_coordinates: int, stop: StopRequest):
         self.scene = scene
         self.n = n_coordinates
+        self.stop = stop
         self.q = self.q_t = None
         self.step = 0
         self.every = 1
+        self.last_row = 0
+        self.stop_at_step = None
 
-    def start_chunk(self, n_samples: int, every: int) -> None:
+    def start_chunk(self, n_samples: int, every: int, stop_at_row: int | None = None) -> None:
         self.q = np.empty((n_samples + 1, self.n))
         self.q_t = np.empty((n_samples + 1, self.n))
         self.step, self.every = 0, every
+        self.stop_at_step = None if stop_at_row is None else stop_at_row * every
         self.store(0)
 
     def store(self, row: int) -> None:
         data = self.scene.mbs.systemData
         self.q[row] = data.GetODE2Coordinates()
         self.q_t[row] = data.GetODE2Coordinates_t()
+        self.last_row = row
 
     def __call__(self, mbs, t) -> bool:
         self.scene.pre_step(mbs, t)
         if self.step and self.step % self.every == 0:
             self.store(self.step // self.every)
         self.step += 1
-        return True
-
-
-def _divergence(scene: Scene, states: States) -> str | None:
-    """A one-line reason when the samples are not physical, else None."""
-    t = states.t
-    radii = np.stack([np.linalg.norm(states.position[n.name], axis=1) for n in scene.nodes], axis=1)
-    finite = np.isfinite(radii).all(axis=1) & np.isfinite(states.velocity_matrix()).all(axis=1)
-    if not finite.all():
-        return f"non-finite state at t = {t[np.argmin(finite)]:.6g} s"
-    if scene.stop_below_surface:
-        below = radii.min(axis=1) < scene.params.orbit.earth_radius_m
-        if below.any():
-            k = int(np.argmax(below))
-            name = scene.nodes[int(np.argmin(radii[k]))].name
-            return f"{name} went below the Earth's surface at t = {t[k]:.6g} s"
-    return None
+        if self.step % self.every:
+            return True
+        return not (self.stop.requested or self.step == self.stop_at_step)
 
 
 @dataclass
 class Checkpoint:
-    """Write restartable state to ``path`` every ``every_orbits`` orbits (atomically; at chunk ends)."""
+    """Write restartable state to ``path`` every ``every_orbits`` orbits (at chunk ends; see
+    :mod:`mmet_mb.checkpoints`: each one appends the new samples and replaces a small state file).
+
+    ``fsync_every_s``: flush a checkpoint to disk (fsync) at most this often (wall time, s). Every
+    checkpoint survives the death of the process at any moment; the flush makes one survive a crash of
+    the operating system too, and costs a few ms each (docs/results_schema.md#checkpoints).
+    """
 
     path: str
     every_orbits: float = 10.0
+    fsync_every_s: float = 60.0
     at_end: bool = False     # also at the last sample (another scene continues from it: mmet_mb.release.breaks)
 
 
@@ -154,84 +163,173 @@ def simulate(scene: Scene, orbits: float = 4.01, *, max_step_s: float | None = N
     chunk with the new samples (see docs/results_schema.md); returning False stops the run.
     ``checkpoint``: write restartable state periodically; ``resume``: continue from such a file (the scene
     must be built from the same model and parameters; the resumed run equals the uninterrupted one).
-    Raises :class:`SimulationDiverged` (carrying the partial results) if the states become unphysical.
+    Raises :class:`SimulationDiverged` (carrying the partial results, up to the last physical sample) if
+    the states become unphysical (:mod:`mmet_mb.divergence`) or the solver fails.
     A stop check of the scene (``scene.stop_checks``, e.g. the tether's strength) ends the run at its first
     offending sample, kept, with its status (``"overstressed"``) and attributes.
-    A KeyboardInterrupt stops cleanly and returns the partial results (``attrs['interrupted'] = 1``).
+    SIGINT or SIGTERM (in the main thread; also a KeyboardInterrupt raised by ``on_chunk``) stop the run
+    at the next sample and return the partial results: ``attrs['status'] = 'interrupted'``,
+    ``attrs['interrupted_by']`` the signal's name. The last checkpoint stays as it was.
     """
     if not scene.assembled or not scene.mbs.systemIsConsistent:   # e.g. the user added items
         scene.assemble()
     grid = plan_time_grid(scene, orbits, max_step_s)
     mbs = scene.mbs
-    recorder = _Recorder(scene, len(mbs.systemData.GetODE2Coordinates()))
     times = grid.sample_times
-    run = _RunState()
+    run, writer = _RunState(), None
     if resume is not None:
-        run = checkpoints.restore(resume, scene, grid)
+        restored = checkpoints.restore(resume, scene, grid)
+        run = _RunState(restored.k0, restored.scalar_chunks, restored.pose_chunks, restored.pose_times)
+        writer = restored.writer if checkpoint is not None and Path(checkpoint.path) == Path(resume) else None
+    if checkpoint is not None and writer is None:
+        writer = checkpoints.Writer(checkpoint.path, fsync_every_s=checkpoint.fsync_every_s)
     next_checkpoint = _next_checkpoint_sample(run.k0, checkpoint, grid)
-    mbs.SetPreStepUserFunction(recorder)
     bar = progress_bar(grid.end_time_s, progress=progress, unit="s", desc="simulating", initial=times[run.k0],
                        unit_scale=True, leave=False)
-    status, reason = "complete", ""
-    try:
-        while run.k0 < len(times) - 1:
-            k0 = run.k0
-            k1 = min(k0 + grid.chunk_samples, len(times) - 1)
-            partial_interval = k1 == len(times) - 1 and grid.final_partial_s > 0
-            if partial_interval and k1 - 1 > k0:   # finish the whole samples first, then the short interval
-                k1, partial_interval = k1 - 1, False
-            n_steps = (max(1, math.ceil(grid.final_partial_s / grid.step_s - 1e-9)) if partial_interval
-                       else (k1 - k0) * grid.steps_per_sample)
-            recorder.start_chunk(k1 - k0, n_steps if partial_interval else grid.steps_per_sample)
-            solver_error = _solve_chunk(mbs, n_steps, times[k0], times[k1], scene.solver_options)
-            if solver_error:
-                status, reason = "diverged", solver_error
-                break
-            recorder.store(k1 - k0)
-            rows = slice(1, None) if k0 else slice(0, None)
-            t = times[k0:k1 + 1][rows]
-            q, q_t = recorder.q[rows], recorder.q_t[rows]
-            states = States(scene, t, q, q_t)
-            why = _divergence(scene, states)
-            if why:
-                status, reason = "diverged", why
-                break
-            obs = scalar_observables(states)
-            index = np.arange(k0, k1 + 1)[rows]
-            stop = _first_stop(scene, states, obs)
-            if stop is not None:      # keep the samples up to and including the stop's (it carries a pose)
-                keep = slice(0, stop.index + 1)
-                t, q, q_t, index = t[keep], q[keep], q_t[keep], index[keep]
-                obs = {name: values[keep] for name, values in obs.items()}
-                k1 = int(index[-1])
-                status, reason = stop.status, stop.reason
-                scene.results_attrs.update(stop.attrs)
-            pose_rows = (index % grid.pose_every == 0) | (index == len(times) - 1) | ((index == k1) & (stop is not None))
-            poses = pose_arrays(States(scene, t[pose_rows], q[pose_rows], q_t[pose_rows])) if pose_rows.any() else {}
-            run.append(k1, obs, t[pose_rows], poses)
-            if stop is None and next_checkpoint is not None and k1 >= next_checkpoint and k1 < len(times) - 1:
-                checkpoints.write(checkpoint.path, scene, grid, run)
-                next_checkpoint = _next_checkpoint_sample(k1, checkpoint, grid)
+    status, reason, by = "complete", "", ""
+    with stop_on_signals() as stop:
+        recorder = _Recorder(scene, len(mbs.systemData.GetODE2Coordinates()), stop)
+        mbs.SetPreStepUserFunction(recorder)
+        try:
+            while run.k0 < len(times) - 1 and not stop.requested:
+                k0 = run.k0
+                chunk = _run_chunk(scene, recorder, grid, k0)
+                end = chunk.stop
+                if chunk.rows:
+                    index = np.arange(k0, chunk.k1 + 1)[chunk.new]
+                    t = times[index]
+                    pose_rows = (index % grid.pose_every == 0) | (index == len(times) - 1) | \
+                        ((index == chunk.k1) & (end is not None))       # the stop's sample carries a pose
+                    q, q_t = recorder.q[chunk.new], recorder.q_t[chunk.new]
+                    poses = (pose_arrays(States(scene, t[pose_rows], q[pose_rows], q_t[pose_rows]))
+                             if pose_rows.any() else {})
+                    run.append(chunk.k1, chunk.observables, t[pose_rows], poses)
+                if chunk.diverged:
+                    status, reason = "diverged", chunk.diverged
+                    break
+                if chunk.rows == 0:
+                    continue
+                if end is not None:
+                    status, reason = end.status, end.reason
+                    scene.results_attrs.update(end.attrs)
+                full = chunk.k1 == chunk.planned_k1 and end is None
+                if writer is not None and full and chunk.k1 >= next_checkpoint and chunk.k1 < len(times) - 1:
+                    writer.write(scene, grid, run)
+                    next_checkpoint = _next_checkpoint_sample(chunk.k1, checkpoint, grid)
+                if bar is not None:
+                    bar.update(t[-1] - bar.n)
+                if on_chunk is not None and on_chunk(_chunk_for_streaming(t, chunk.observables, t[pose_rows],
+                                                                          poses)) is False and end is None:
+                    status, reason = "stopped", f"stopped by on_chunk at t = {t[-1]:.6g} s"
+                    break
+                if end is not None:
+                    break
+            if checkpoint is not None and checkpoint.at_end and run.k0 == len(times) - 1:
+                writer.write(scene, grid, run)           # the system is at the last sample
+        except KeyboardInterrupt:          # raised by on_chunk, or a signal outside the solve in a thread
+            stop.signal_name = stop.signal_name or "SIGINT"
+        finally:
             if bar is not None:
-                bar.update(t[-1] - bar.n)
-            if on_chunk is not None and on_chunk(_chunk_for_streaming(t, obs, t[pose_rows], poses)) is False \
-                    and stop is None:
-                status, reason = "stopped", f"stopped by on_chunk at t = {t[-1]:.6g} s"
-                break
-            if stop is not None:
-                break
-        if checkpoint is not None and checkpoint.at_end and run.k0 == len(times) - 1:
-            checkpoints.write(checkpoint.path, scene, grid, run)     # the system is at the last sample
-    except KeyboardInterrupt:
-        status, reason = "interrupted", "interrupted by the user"
-    finally:
-        if bar is not None:
-            bar.close()
-        mbs.SetPreStepUserFunction(0)
+                bar.close()
+            mbs.SetPreStepUserFunction(0)
+    if stop.requested and status == "complete":
+        by = stop.signal_name
+        status, reason = "interrupted", f"interrupted by {by} at t = {times[run.k0]:.6g} s"
     results = _assemble_results(scene, grid, run, status, reason)
+    if by:
+        results.ds.attrs["interrupted_by"] = by
     if status == "diverged":
         raise SimulationDiverged(f"simulation of {scene.model} diverged: {reason}", partial=results)
     return results
+
+
+@dataclass
+class _Chunk:
+    """One integrated chunk: its new samples end at k1 (planned: planned_k1) after ``rows`` samples."""
+
+    k1: int
+    planned_k1: int
+    rows: int                  # new samples kept
+    new: slice                 # the recorder's rows that are new samples
+    observables: dict
+    diverged: str = ""         # why the run stops here ("" when it goes on)
+    stop: Stop | None = None   # a stop check's verdict at the chunk's last kept sample
+
+
+def _run_chunk(scene: Scene, recorder: _Recorder, grid: TimeGrid, k0: int) -> _Chunk:
+    """Integrate the chunk that starts at sample k0; keep only the samples before the first bad one.
+
+    A bad sample (or a solver failure) makes the chunk run again from its start up to the last good
+    sample, so that every part's per-step record (energy integrals, controller log) ends there too.
+    A stop request ends the chunk early, at a sample.
+    """
+    times = grid.sample_times
+    last = len(times) - 1
+    k1 = min(k0 + grid.chunk_samples, last)
+    partial_interval = k1 == last and grid.final_partial_s > 0
+    if partial_interval and k1 - 1 > k0:   # finish the whole samples first, then the short interval
+        k1, partial_interval = k1 - 1, False
+    n_steps = (max(1, math.ceil(grid.final_partial_s / grid.step_s - 1e-9)) if partial_interval
+               else (k1 - k0) * grid.steps_per_sample)
+    every = n_steps if partial_interval else grid.steps_per_sample
+    first_new = 1 if k0 else 0
+    snapshot = _snapshot(scene)
+    stop_at_row, diverged = None, ""
+    while True:
+        recorder.start_chunk(k1 - k0, every, stop_at_row)
+        if stop_at_row == 0:
+            error, rows = None, 0                               # nothing to integrate: row 0 is the start
+        else:
+            error = _solve_chunk(scene.mbs, n_steps, times[k0], times[k1], scene.solver_options)
+            rows = recorder.last_row if error else recorder.step // every
+            if not error:
+                recorder.store(rows)
+        t = times[k0:k0 + rows + 1]
+        q, q_t = recorder.q[:rows + 1], recorder.q_t[:rows + 1]
+        bad, why = first_bad_state(scene, t, q, q_t, lambda r: States(scene, t[r], q[r], q_t[r]))
+        observables, caught, stop = {}, [], None
+        if bad is None and not error:
+            new = slice(first_new, rows + 1)
+            new_states = States(scene, t[new], q[new], q_t[new])
+            with warnings.catch_warnings(record=True) as caught:   # kept only if the samples are
+                warnings.simplefilter("always")
+                observables = scalar_observables(new_states) if rows >= first_new else {}
+            bad, why = first_bad_observable(scene, t[new], observables)
+            if bad is not None:
+                bad += first_new
+            stop = _first_stop(scene, new_states, observables) if observables else None
+            if stop is not None and (bad is None or stop.index + first_new < bad):
+                bad, rows = None, stop.index + first_new           # the run ends at the stop's sample, kept
+                observables = {name: values[:stop.index + 1] for name, values in observables.items()}
+                diverged = ""                                      # it came before any divergence
+        if bad is None and not error:
+            for w in caught:
+                warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+            return _Chunk(k0 + rows, k1, rows + 1 - first_new, slice(first_new, rows + 1), observables, diverged,
+                          stop)
+        diverged = diverged or error or why
+        good = (rows if bad is None else bad - 1)
+        if good < first_new or (stop_at_row is not None and good >= stop_at_row):
+            _restore(scene, snapshot)
+            return _Chunk(k0, k1, 0, slice(0, 0), {}, diverged)
+        _restore(scene, snapshot)
+        stop_at_row = good
+
+
+def _snapshot(scene: Scene):
+    """What a chunk changes: the Exudyn state and the stateful parts (copied), to run the chunk again."""
+    parts = {name: copy.deepcopy(part.get_state()) for name, part in scene.stateful.items()}
+    return scene.mbs.systemData.GetSystemState(), parts, copy.deepcopy(scene.results_attrs)
+
+
+def _restore(scene: Scene, snapshot) -> None:
+    system_state, parts, attrs = snapshot
+    for configuration in (exu.ConfigurationType.Initial, exu.ConfigurationType.Current):
+        scene.mbs.systemData.SetSystemState(system_state, configuration=configuration)
+    for name, state in parts.items():
+        scene.stateful[name].set_state(copy.deepcopy(state))
+    scene.results_attrs.clear()
+    scene.results_attrs.update(attrs)
 
 
 @dataclass
@@ -276,8 +374,8 @@ def _next_checkpoint_sample(k: int, checkpoint: Checkpoint | None, grid: TimeGri
 def _solve_chunk(mbs, n_steps: int, start: float, end: float, options: dict | None = None) -> str | None:
     """Integrate one chunk; a one-line reason if Exudyn fails (it raises when a state blows up)."""
     settings = solver_settings(n_steps, start, end, options)
-    printing, exu.config.printToConsole = exu.config.printToConsole, False   # Exudyn's C++ failure banner
-    # would go to stdout; the reason reaches the user in the returned line instead
+    printing = exu.config.printToConsole
+    exu.config.printToConsole = False            # a failure's banner on stdout: the reason comes back below
     try:
         ok = mbs.SolveDynamic(settings, updateInitialValues=True)
     except (RuntimeError, ValueError) as err:   # exudyn's InternalError derives from RuntimeError

@@ -72,6 +72,7 @@ class StepIntegrals:
 
     def set_state(self, state: dict) -> None:
         self.E_diss, self.W_reel, self.W_motor = state["E_diss"], state["W_reel"], state["W_motor"]
+        self._steps = []                          # a chunk in flight is dropped (simulation re-runs it)
 
     def _step_states(self, t: np.ndarray):
         """States at every step of the chunk that ends at t[-1] (the steps the hook recorded, plus the
