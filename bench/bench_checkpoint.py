@@ -1,6 +1,10 @@
 """Cost of checkpointing: the same run with and without restartable state written every K orbits.
 
-    python bench/bench_checkpoint.py [--repeats 3]
+    python bench/bench_checkpoint.py [--repeats 5]
+
+Paired: each repeat runs without and then with checkpoints, in one process; the overhead is the median
+of the repeats' ratios, in CPU time (process_time: less sensitive than wall time to a loaded machine)
+and in wall time. Size: the checkpoint's files at the end (state file + samples sidecar).
 """
 
 from __future__ import annotations
@@ -17,32 +21,38 @@ from mmet_mb.simulation import Checkpoint
 CASES = [("rigid_mmet", 40.01, 1.0), ("discrete_flexible", 4.01, 0.5)]
 
 
-def timed(model: str, orbits: float, every: float | None) -> tuple[float, float]:
+def timed(model: str, orbits: float, every: float | None) -> tuple[float, float, float]:
+    """(wall s, CPU s, MB of checkpoint files at the end) of one run."""
     with tempfile.TemporaryDirectory() as tmp:
         path = os.path.join(tmp, "run.checkpoint")
         checkpoint = Checkpoint(path, every) if every else None
         scene = build(model)
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         simulate(scene, orbits, progress=False, checkpoint=checkpoint)
-        wall = time.perf_counter() - t0
-        size = os.path.getsize(path) / 1e6 if every and os.path.exists(path) else 0.0
-    return wall, size
+        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+        size = sum(os.path.getsize(os.path.join(tmp, f)) for f in os.listdir(tmp)) / 1e6
+    return wall, cpu, size
 
 
-def main(repeats: int = 3) -> None:
-    print("| model | Tn | checkpoint every [orbits] | wall without [s] | wall with [s] | overhead | last file [MB] |")
-    print("|---|---|---|---|---|---|---|")
+def main(repeats: int = 5) -> None:
+    print("| model | Tn | checkpoint every [orbits] | CPU without [s] | CPU with [s] | CPU overhead | "
+          "wall overhead | files at the end [MB] |")
+    print("|---|---|---|---|---|---|---|---|")
     for model, orbits, every in CASES:
-        without, with_ = [], []
+        cpu_a, cpu_b, cpu_ratio, wall_ratio = [], [], [], []
         for _ in range(repeats):
-            without.append(timed(model, orbits, None)[0])
-            wall, size = timed(model, orbits, every)
-            with_.append(wall)
-        a, b = statistics.median(without), statistics.median(with_)
-        print(f"| {model} | {orbits} | {every} | {a:.2f} | {b:.2f} | {100 * (b / a - 1):+.1f} % | {size:.1f} |")
+            wall0, cpu0, _ = timed(model, orbits, None)
+            wall1, cpu1, size = timed(model, orbits, every)
+            cpu_a.append(cpu0)
+            cpu_b.append(cpu1)
+            cpu_ratio.append(cpu1 / cpu0 - 1)
+            wall_ratio.append(wall1 / wall0 - 1)
+        print(f"| {model} | {orbits} | {every} | {statistics.median(cpu_a):.2f} | {statistics.median(cpu_b):.2f} | "
+              f"{100 * statistics.median(cpu_ratio):+.1f} % | {100 * statistics.median(wall_ratio):+.1f} % | "
+              f"{size:.2f} |", flush=True)
 
 
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--repeats", type=int, default=5)
     main(parser.parse_args().repeats)
