@@ -95,16 +95,18 @@ def push_costs(chunks, max_frames: int, with_renderer: bool) -> list[float]:
 
 
 def live_overhead(model: str, orbits: float, browser: bool, tmp: Path,
-                  repeats: int = 5) -> list[tuple[str, float, float]]:
-    """Wall time of simulate() alone and with a LiveViewer callback (no client, a websocket client
-    that receives everything, a headless chromium): medians of interleaved repeats."""
+                  repeats: int = 5) -> list[tuple[str, float, float, float, float]]:
+    """Wall and process CPU time (all threads: simulation, render loop, viser's event loop) of simulate()
+    alone and with a LiveViewer callback (no client, a websocket client that receives everything, a
+    headless chromium, whose own processes are not counted): medians of interleaved repeats, and the
+    overheads against simulate() alone."""
     try:
         import mmet_mb
         from mmet_mb.results import static_dataset
     except ImportError:
         return []
 
-    def run(client: str | None) -> float:
+    def run(client: str | None) -> tuple[float, float]:
         scene = mmet_mb.build(model, mmet_mb.Parameters())
         live = LiveViewer(static_dataset(scene), port=0) if client is not None else None
         watcher = None
@@ -117,9 +119,9 @@ def live_overhead(model: str, orbits: float, browser: bool, tmp: Path,
                 watcher.page.goto(f"http://127.0.0.1:{live.port}/?fixedDpr=1")
                 watcher.page.locator("label", has_text="Playing").first.wait_for()
                 time.sleep(1.0)
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             mmet_mb.simulate(scene, orbits, progress=False, on_chunk=live.push if live else None)
-            return time.perf_counter() - t0
+            return time.perf_counter() - t0, time.process_time() - c0
         finally:
             if watcher is not None:
                 watcher.close()
@@ -131,13 +133,15 @@ def live_overhead(model: str, orbits: float, browser: bool, tmp: Path,
     if browser:
         cases.append(("with LiveViewer.push, headless chromium (software WebGL on the same 2 cores)", "browser"))
     # Interleaved repeats: the machine is shared, so slow drifts hit every case alike.
-    walls: dict[str, list[float]] = {name: [] for name, _ in cases}
+    times: dict[str, list[tuple[float, float]]] = {name: [] for name, _ in cases}
     for _ in range(repeats):
         for name, client in cases:
-            walls[name].append(run(client))
-    base = statistics.median(walls[cases[0][0]])
-    return [(f"{model}, Tn = {orbits:g}, {name}", statistics.median(w), (statistics.median(w) / base - 1.0) * 100.0)
-            for name, w in walls.items()]
+            times[name].append(run(client))
+    wall = {name: statistics.median(w for w, _ in v) for name, v in times.items()}
+    cpu = {name: statistics.median(c for _, c in v) for name, v in times.items()}
+    base = cases[0][0]
+    return [(f"{model}, Tn = {orbits:g}, {name}", wall[name], (wall[name] / wall[base] - 1.0) * 100.0,
+             cpu[name], (cpu[name] / cpu[base] - 1.0) * 100.0) for name in times]
 
 
 def main(seconds: float = 5.0, browser: bool = True, model: str = "rigid_mmet", orbits: float = 40.0) -> None:
@@ -191,9 +195,9 @@ def main(seconds: float = 5.0, browser: bool = True, model: str = "rigid_mmet", 
               f"{np.percentile(costs, 95):.0f} µs |")
     rows = live_overhead(model, orbits, browser, tmp)
     if rows:
-        print("\n| run | wall [s] | overhead |\n|---|---|---|")
-        for name, wall, overhead in rows:
-            print(f"| {name} | {wall:.2f} | {overhead:+.1f} % |")
+        print(f"\n| run (load average {os.getloadavg()[0]:.1f}) | wall [s] | overhead | CPU [s] | CPU overhead |\n|---|---|---|---|---|")
+        for name, wall, overhead, cpu, cpu_overhead in rows:
+            print(f"| {name} | {wall:.2f} | {overhead:+.1f} % | {cpu:.2f} | {cpu_overhead:+.1f} % |")
 
 
 if __name__ == "__main__":

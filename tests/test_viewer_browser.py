@@ -344,6 +344,52 @@ def test_release_run_draws_the_new_orbits_after_the_cut(tmp_path):
         viewer.close()
 
 
+def test_live_release_run_draws_the_new_orbits_in_the_browser(tmp_path):
+    """Issue 17, "Live release: after the cut the payloads' new orbits appear", in the page: the release
+    run of the playback test above (dumbbell_mmet cut at t = 2000 s) streamed through
+    ``simulate_with_release(..., on_chunk=live.push)`` as ``mmet-mb live --release-at-time 2000`` wires it,
+    with the browser watching from the first chunk on. Mid-stream, before the cut, no new-orbit colour is on
+    the canvas; once the stream has passed the cut both payload orbits are drawn (same thresholds as the
+    playback test: the same orbits in the same overview) and the read-out names the cut."""
+    mmet_mb = pytest.importorskip("mmet_mb")
+    from mmet_mb.release import ReleaseAt, simulate_with_release
+    from mmet_mb.results import static_dataset
+    from viewer.scene import RELEASE_ORBIT_COLOURS
+    colours = [RELEASE_ORBIT_COLOURS["payload1"], RELEASE_ORBIT_COLOURS["payload2"]]
+    params = mmet_mb.Parameters()
+    live = LiveViewer(static_dataset(mmet_mb.build("dumbbell_mmet", params)), port=0)
+    browser = BrowserSession(tmp_path / "profile")
+    before = []
+
+    def on_chunk(chunk) -> bool:
+        going_on = live.push(chunk)
+        if live.chunks_pushed == 1:
+            browser.open_viewer(live.port)                 # the plots appear with the first data
+        t_last = float(np.max(chunk.get("t_pose", [0.0])))
+        if not before and 1000.0 < t_last < 2000.0:        # mid-stream, the tether still holds
+            browser.page.wait_for_timeout(1500)            # the render loop draws the newest chunk meanwhile
+            assert "released at" not in browser.page.evaluate("document.body.innerText")
+            before.append(colour_fractions(browser.page, colours))
+        return going_on
+
+    try:
+        results = simulate_with_release("dumbbell_mmet", params, release=ReleaseAt(2000.0), after_orbits=0.3,
+                                        on_chunk=on_chunk)
+        assert before, "no chunk ended between t = 1000 s and the cut"
+        page = browser.page
+        page.get_by_text("released at").first.wait_for(timeout=15_000)
+        page.wait_for_timeout(1000)
+        after = colour_fractions(page, colours)
+        assert max(before[0]) < 5e-5, before[0]
+        assert min(after) > 5e-4, after
+        assert live.player.scene.released(float(results.ds["t_pose"].values[-1]))
+        assert browser.page_errors == [] and browser.blocked == []
+        assert live.player.render_errors == 0 and live.push_errors == 0
+    finally:
+        browser.close()
+        live.close()
+
+
 def test_two_run_view_draws_both_systems_and_both_traces(tmp_path):
     """Issue 17: ``view a.nc b.nc`` draws both systems (the ghost b turned 1 rad ahead: hiding it
     changes hundreds of pixels away from a's own) and the charts carry both runs' traces."""

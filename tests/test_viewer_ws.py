@@ -269,6 +269,45 @@ def test_live_viewer_streams_synthetic_chunks():
         live.close()
 
 
+def test_live_frames_with_nothing_new_are_not_forced_full_renders():
+    """Between chunks (and after the run) nothing moves: the render loop draws nothing, only the
+    rate-limited read-out catches up with the time drawn. A forced full frame there (orbit, trail,
+    slider and plots all redrawn) was what made live mode cost +21 % on rigid_mmet Tn = 40."""
+    ds = make_results_dataset(orbits=0.2, controller=True)
+    live = LiveViewer(static_part(ds), port=0, max_frames=200)
+    try:
+        for chunk in chunks_from_dataset(ds, 10):
+            assert live.push(chunk)
+            time.sleep(0.02)
+        t_end = ds["t_pose"].values[-1]
+        deadline = time.time() + 10.0
+        while live.player._rendered_t != t_end and time.time() < deadline:
+            time.sleep(0.05)
+        calls = []
+        render = live.player.render
+        live.player.render = lambda t, rng=None, *, force=True: calls.append(force) or render(t, rng, force=force)
+        time.sleep(1.0)        # 30 frames of nothing new
+        assert calls == []
+        assert f"{t_end:,.1f} s" in live.player.gui_readout.content    # caught up (10 Hz)
+        assert live.player.render_errors == 0
+    finally:
+        live.close()
+
+
+def test_several_series_at_once_match_one_by_one_interpolation():
+    """``values_at`` (one search for all names, every frame's tension colours) against numpy's interp."""
+    from viewer.data import arrays_from_dataset, geometry_from_dataset
+    from viewer.timeline import Timeline
+    ds = make_results_dataset(orbits=0.05, controller=True)
+    tl = Timeline(geometry_from_dataset(ds), *arrays_from_dataset(ds))
+    names = ["axial_m1", None, "psi_dot", "no_such_series", "L1"]
+    ts = ds["t"].values
+    for t in (ts[0] - 5.0, ts[0], 0.37 * ts[-1], ts[7], ts[-1], ts[-1] + 5.0):
+        got = tl.values_at(names, t)
+        want = [np.nan if n is None or n not in ds else np.interp(t, ts, ds[n].values) for n in names]
+        np.testing.assert_allclose(got, want, rtol=1e-12, atol=0.0)
+
+
 # --- errors and host -----------------------------------------------------------------------------
 
 def test_missing_file_is_a_one_line_error(tmp_path):

@@ -55,6 +55,7 @@ class Source(Protocol):
     def names(self) -> list[str]: ...
     def pose_at(self, t: float) -> Pose: ...
     def value_at(self, name: str, t: float) -> float | None: ...
+    def values_at(self, names: list, t: float) -> np.ndarray: ...
     def com_state(self, t: float) -> tuple[np.ndarray, np.ndarray]: ...
     def series_window(self, names: list[str], t0: float, t1: float, max_points: int): ...
     def com_path(self, t0: float, t1: float, max_points: int) -> np.ndarray: ...
@@ -203,9 +204,10 @@ class Player(Controls):
             t = self.t
             new_data = self.source.version != self._seen_version
             if not (self._dirty or new_data or t != self._rendered_t):
-                # The read-out is rate-limited: once nothing moves (a live run has ended), one more
-                # frame brings it to the time drawn.
-                self._dirty = self._readout_t != t
+                # The read-out is rate-limited: once nothing moves (between live chunks, or a live run
+                # has ended) it alone catches up with the time drawn when due, not a forced full frame.
+                if self._readout_t != t and self._timers["readout"].due(time.perf_counter()):
+                    self._update_readout(t, self.source.com_state(t)[0])
                 return False
             force = self._dirty
             self._dirty = False
@@ -234,8 +236,7 @@ class Player(Controls):
             self._set_up_tether(rng)
         colours = None
         if self.tension is not None and self.gui_tension.value and pose.tether_offset_m is not None:
-            colours = self.tension.colours(self.tension.tensions(pose.tether_offset_m,
-                                                                 lambda name: self.source.value_at(name, t)))
+            colours = self.tension.colours(self.tension.tensions_at(pose.tether_offset_m, self.source, t))
         if self.gui_tension_bar.visible != (colours is not None):   # a GUI message only on change
             self.gui_tension_bar.visible = colours is not None
         with self.server.atomic():
@@ -261,16 +262,19 @@ class Player(Controls):
         if self._timers["slider"].due(now, force):
             self._sync_slider(t, rng)
         if self._timers["readout"].due(now, force):
-            values = {n: self.source.value_at(n, t) for n in ("R", "psi_dot", "L1", "tension_max")}
-            if values["R"] is None:
-                values["R"] = float(np.linalg.norm(pose.com_m))
-            extra = release_lines(self.geometry.release, t, self._period_s) if self.geometry.release else ()
-            self.gui_readout.content = readout_markdown(t, self._period_s, values, extra)
-            self._readout_t = t
+            self._update_readout(t, pose.com_m)
         if self.show_plots and self._timers["plots"].due(now, force or self.plots is None):
             self._update_plots(t, rng)
         self._rendered_t = t
         self.frames_rendered += 1
+
+    def _update_readout(self, t: float, com_m: np.ndarray) -> None:
+        values = {n: self.source.value_at(n, t) for n in ("R", "psi_dot", "L1", "tension_max")}
+        if values["R"] is None:
+            values["R"] = float(np.linalg.norm(com_m))
+        extra = release_lines(self.geometry.release, t, self._period_s) if self.geometry.release else ()
+        self.gui_readout.content = readout_markdown(t, self._period_s, values, extra)
+        self._readout_t = t
 
     def _ghost_pose(self, t: float) -> Pose | None:
         """The second run's pose at t, or None outside its time range."""

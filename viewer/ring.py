@@ -102,6 +102,7 @@ class LiveTimeline:
         # Series are finer than poses (default 4x); 8x keeps series for the whole pose window.
         self.series = RingBuffer(max_samples or 8 * max_frames, "t")
         self.version = 0  # bumped per chunk: tells the renderer there is something new
+        self._snapshot: tuple[int, Timeline] | None = None
 
     def append_chunk(self, chunk: dict) -> None:
         t = np.asarray(chunk.get("t", ()), dtype=float).reshape(-1)
@@ -128,11 +129,15 @@ class LiveTimeline:
             self.version += 1
 
     def _timeline(self) -> Timeline | None:
-        """A Timeline over the current window (see the module doc for why no lock is needed after)."""
+        """A Timeline over the current window (see the module doc for why no lock is needed after); one
+        per version, so a frame's many reads (and the Timeline's pose-sample cache) share it."""
         with self.lock:
             if len(self.poses) == 0 or len(self.series) == 0:
                 return None
-            return Timeline(self.geometry, self.series.view(), self.poses.view())
+            cached = self._snapshot
+            if cached is None or cached[0] != self.version:
+                cached = self._snapshot = (self.version, Timeline(self.geometry, self.series.view(), self.poses.view()))
+            return cached[1]
 
     # The Timeline interface over a fresh snapshot per call.
     def t_range(self) -> tuple[float, float] | None:
@@ -148,6 +153,9 @@ class LiveTimeline:
 
     def value_at(self, name: str, t: float) -> float | None:
         return self._timeline().value_at(name, t)
+
+    def values_at(self, names, t: float) -> np.ndarray:
+        return self._timeline().values_at(names, t)
 
     def com_state(self, t: float):
         return self._timeline().com_state(t)

@@ -86,6 +86,7 @@ class MmetScene:
         scene.set_background_image(np.zeros((4, 4, 3), dtype=np.uint8))
 
         self.world = scene.add_frame("/world", show_axes=False)
+        self._world_position = (0.0, 0.0, 0.0)
         r_earth = geometry.earth_radius_m / SCENE_UNIT_M
         self.earth_radius = r_earth
         mesh = textured_earth(r_earth)
@@ -175,7 +176,10 @@ class MmetScene:
         com = pose.com_m / SCENE_UNIT_M
         # Absolute positions (not deltas): viser drops pose updates below rtol 1e-5 of the value,
         # and an absolute update catches up on the next frame instead of accumulating the error.
-        self.world.position = -com if settings.body_centred else np.zeros(3)
+        world = tuple(-com) if settings.body_centred else (0.0, 0.0, 0.0)
+        if world != self._world_position:     # the Earth-centred view keeps it at 0: no message per frame
+            self.world.position = world
+            self._world_position = world
         self.earth.wxyz = earth_rotation_wxyz(pose.t)
         self.axes.visible = settings.show_axes and not settings.body_centred
         self.marker.visible = settings.show_marker

@@ -120,7 +120,7 @@ class SystemNodes:
                 f"{root}/tether", points=np.zeros((len(self.tether_pairs), 2, 3), np.float32),
                 colors=style.tether, thickness=2.0, thickness_units="screen")
             self._plain_colours = np.tile(np.array(style.tether, np.uint8), (len(self.tether_pairs), 2, 1))
-            self._plain = True
+            self._sent_colours = self._plain_colours     # what the browser has
         self._body_scale: float | None = None
 
     def place(self, pose, body_offset_m: np.ndarray, tether_offset_m: np.ndarray | None, k: float, settings,
@@ -138,17 +138,20 @@ class SystemNodes:
             if body_scale != self._body_scale:
                 handle.scale = body_scale
         if self.mass_points is not None:
+            # Positions only: the mass points are spheres, which look the same in any attitude.
             idx = self.mass_point_index
             self.mass_points.batched_positions = offsets[idx]
-            self.mass_points.batched_wxyzs = pose.body_wxyz[idx]
             if body_scale != self._body_scale:
                 self.mass_points.batched_scales = np.full(len(idx), body_scale)
         if self.tether is not None:
             if tether_offset_m is not None:
                 pts = (tether_offset_m * (k / SCENE_UNIT_M)).astype(np.float32)
                 self.tether.points = drawable_segments(pts[self.tether_pairs])
-                if tether_colours is not None or not self._plain:   # plain colours are sent once
-                    self.tether.colors = tether_colours if tether_colours is not None else self._plain_colours
-                self._plain = tether_colours is None
-            self.tether.visible = tether_offset_m is not None
+                colours = tether_colours if tether_colours is not None else self._plain_colours
+                if not np.array_equal(colours, self._sent_colours):   # tension colours change slowly
+                    self.tether.colors = colours
+                    self._sent_colours = colours
+            visible = tether_offset_m is not None
+            if visible != self.tether.visible:
+                self.tether.visible = visible
         self._body_scale = body_scale

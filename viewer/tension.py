@@ -35,6 +35,7 @@ class TensionColours:
         self.tension_only = tension_only
         self.peak_N = peak_N
         self.axial_names = [axial_name(n) for n in tether_names]
+        self._rim = np.array([a is None for a in self.axial_names], bool)   # fixed to the rotor: 0
         self.cmap = colormaps[COLOUR_MAP]
         # 256-entry table of the map, already linearised for viser's lines (see srgb_to_linear)
         self._table = np.round(srgb_to_linear(self.cmap(np.linspace(0.0, 1.0, 256))[:, :3]) * 255).astype(np.uint8)
@@ -63,11 +64,18 @@ class TensionColours:
         axial = np.array([np.nan if v is None else v for v in values], float)
         return segment_tensions(tether_offset_m, self.subspan, axial, self.axial_stiffness_N, self.tension_only)
 
+    def tensions_at(self, tether_offset_m: np.ndarray, source, t: float) -> np.ndarray:
+        """:meth:`tensions` with the axial series read in one ``source.values_at`` call (every frame)."""
+        axial = source.values_at(self.axial_names, t)
+        axial[self._rim] = 0.0
+        return segment_tensions(tether_offset_m, self.subspan, axial, self.axial_stiffness_N, self.tension_only)
+
     def colours(self, tensions_N: np.ndarray) -> np.ndarray:
         """(S, 2, 3) uint8 vertex colours of the segments (grey where the tension is unknown)."""
-        level = np.clip(np.nan_to_num(tensions_N / self.peak_N, nan=0.0), 0.0, 1.0)
-        rgb = self._table[np.round(level * 255).astype(int)]
-        rgb[~np.isfinite(tensions_N)] = 160
+        finite = np.isfinite(tensions_N)
+        level = np.where(finite, tensions_N, 0.0) * (255.0 / self.peak_N) + 0.5    # rounded by the cast
+        rgb = self._table[np.clip(level, 0.0, 255.0).astype(np.intp)]
+        rgb[~finite] = 160
         return np.repeat(rgb[:, None, :], 2, axis=1)
 
     def colour_bar_html(self) -> str:

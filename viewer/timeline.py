@@ -12,27 +12,37 @@ post-release pose samples each body's ECI position is the cubic whose end accele
 the two-body ones, −μ r/|r|³ (a spline segment with known second derivatives): the chord of
 an 80 s pose interval at 6.5 km/s sags ~5 km below the orbit, this cubic stays within metres.
 The tether is NaN there (docs/results_schema.md) and the pose has no tether.
+
+A frame lies between two pose samples, and playback dwells many frames in one interval, so the
+per-sample work (the CoM there, the offsets, the spin frame and the offsets in it) is kept for the
+last few samples (:data:`SAMPLE_CACHE`); a frame then costs one Hermite step and two slerps.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from .data import Geometry
 
+SAMPLE_CACHE = 8    # pose samples whose derived arrays are kept (a frame needs two)
 
 # --- quaternions (w, x, y, z), rotation body -> ECI -------------------------------------------
 
+def _rotation_rows(w, x, y, z):
+    return ((1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)),
+            (2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)),
+            (2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)))
+
+
 def quat_to_matrix(q: np.ndarray) -> np.ndarray:
     """(..., 4) unit quaternions -> (..., 3, 3) rotation matrices."""
-    w, x, y, z = np.moveaxis(np.asarray(q, dtype=float), -1, 0)
-    return np.stack([
-        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
-        np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
-        np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
-    ], -2)
+    q = np.asarray(q, dtype=float)
+    if q.ndim == 1:      # one quaternion (every frame's spin frame): Python floats, no ufunc overhead
+        return np.array(_rotation_rows(*q.tolist()))
+    return np.stack([np.stack(row, -1) for row in _rotation_rows(*np.moveaxis(q, -1, 0))], -2)
 
 
 def matrix_to_quat(m: np.ndarray) -> np.ndarray:
@@ -59,6 +69,18 @@ def slerp(q0: np.ndarray, q1: np.ndarray, f: float) -> np.ndarray:
     """Shortest-arc spherical interpolation of (..., 4) quaternions at fraction f."""
     q0 = np.asarray(q0, dtype=float)
     q1 = np.asarray(q1, dtype=float)
+    if q0.ndim == 1:     # one quaternion: the same weights in Python floats (no ufunc overhead)
+        dot = float(q0 @ q1)
+        if dot < 0:
+            q1, dot = -q1, -dot   # q and -q are the same rotation: take the short way
+        theta = math.acos(min(dot, 1.0))
+        sin_theta = math.sin(theta)
+        if sin_theta < 1e-9:
+            w0, w1 = 1.0 - f, f
+        else:
+            w0, w1 = math.sin((1.0 - f) * theta) / sin_theta, math.sin(f * theta) / sin_theta
+        q = w0 * q0 + w1 * q1
+        return q / math.sqrt(float(q @ q))
     dot = np.sum(q0 * q1, axis=-1, keepdims=True)
     q1 = np.where(dot < 0, -q1, q1)  # q and -q are the same rotation: take the short way
     dot = np.abs(dot)
@@ -135,6 +157,25 @@ def decimate_envelope(t: np.ndarray, ys: list[np.ndarray], max_points: int) -> t
     return t_out, out
 
 
+@dataclass
+class _Sample:
+    """What :meth:`Timeline.pose_at` derives from one pose sample (read-only once made)."""
+
+    body: np.ndarray                     # (B, 3) offsets from the CoM, m
+    tether: np.ndarray | None            # (P, 3), None when cut
+    frame: np.ndarray | None             # spin frame (columns u, n × u, n), None when undefined
+    frame_wxyz: np.ndarray | None = None
+    body_local: np.ndarray | None = None     # offsets in the spin frame
+    tether_local: np.ndarray | None = None
+
+    def in_spin_frame(self) -> None:
+        """The spin frame's quaternion and the offsets in it, made when a frame first interpolates."""
+        if self.body_local is None:
+            self.frame_wxyz = matrix_to_quat(self.frame)
+            self.tether_local = None if self.tether is None else self.tether @ self.frame
+            self.body_local = self.body @ self.frame    # last: it marks the sample complete
+
+
 class Timeline:
     """Read-only view over a run's arrays (see :func:`viewer.data.arrays_from_dataset`)."""
 
@@ -145,6 +186,7 @@ class Timeline:
         self._i_p1 = geometry.body_index("payload1")
         self._i_p2 = geometry.body_index("payload2")
         self._t_release = geometry.release.time_s if geometry.release is not None else None
+        self._samples: dict[int, _Sample] = {}
 
     version = 0  # a saved run never changes (live sources bump theirs per chunk)
 
@@ -161,6 +203,24 @@ class Timeline:
         if y is None or y.ndim != 1:
             return None
         return float(np.interp(t, self.series["t"], y))
+
+    def values_at(self, names, t: float) -> np.ndarray:
+        """Several series at t in one search (as :meth:`value_at`; NaN for a missing name or None)."""
+        ts = self.series["t"]
+        n = len(ts)
+        if n == 1 or t <= ts[0]:
+            i, f = 0, 0.0
+        elif t >= ts[-1]:
+            i, f = n - 2, 1.0
+        else:
+            i = int(np.searchsorted(ts, t, side="right")) - 1
+            f = float((t - ts[i]) / (ts[i + 1] - ts[i]))
+        out = np.full(len(names), np.nan)
+        for j, name in enumerate(names):
+            y = self.series.get(name) if name is not None else None
+            if y is not None and y.ndim == 1:
+                out[j] = y[0] if n == 1 else (1.0 - f) * y[i] + f * y[i + 1]
+        return out
 
     def com_state(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         return hermite(t, self.series["t"], self.series["r_com"], self.series["v_com"])
@@ -181,8 +241,11 @@ class Timeline:
         return np.vstack([self.series["r_com"][idx], end[None, :]])
 
     # -- poses
-    def _sample(self, k: int) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
-        """Offsets from the CoM at pose sample k, and the spin frame there."""
+    def _sample(self, k: int) -> "_Sample":
+        """Offsets from the CoM at pose sample k, the spin frame there and the offsets in it (cached)."""
+        cached = self._samples.get(k)
+        if cached is not None:
+            return cached
         t_k = float(self.poses["t_pose"][k])
         com, vel = self.com_state(t_k)
         body = self.poses["body_position"][k] - com
@@ -194,39 +257,45 @@ class Timeline:
         elif tether is not None and len(tether) >= 2:
             axis = tether[-1] - tether[0]
         else:
-            return body, tether, None
-        return body, tether, _spin_frame(axis, np.cross(com, vel))
+            axis = None
+        frame = None if axis is None else _spin_frame(axis, np.cross(com, vel))
+        sample = _Sample(body, tether, frame)
+        if len(self._samples) >= SAMPLE_CACHE:
+            self._samples.clear()   # atomic: a reader on another thread just recomputes
+        self._samples[k] = sample
+        return sample
 
     def pose_at(self, t: float) -> Pose:
         tp = self.poses["t_pose"]
         n = len(tp)
-        t = float(np.clip(t, tp[0], tp[-1]))
+        t = min(max(float(t), float(tp[0])), float(tp[-1]))
         i = 0 if n == 1 else min(int(np.searchsorted(tp, t, side="right")) - 1, n - 2)
         f = 0.0 if n == 1 else float((t - tp[i]) / (tp[i + 1] - tp[i]))
         com, vel = self.com_state(t)
         if f <= 0.0 or f >= 1.0:
             k = i if f <= 0.0 else i + 1
-            body, tether, _ = self._sample(k)
-            return Pose(t, com, vel, body, self.poses["body_quaternion"][k].copy(), tether)
+            s = self._sample(k)
+            return Pose(t, com, vel, s.body.copy(), self.poses["body_quaternion"][k].copy(),
+                        None if s.tether is None else s.tether.copy())
         wxyz = slerp(self.poses["body_quaternion"][i], self.poses["body_quaternion"][i + 1], f)
         if self._t_release is not None and tp[i] >= self._t_release:
             body = self._free_flight(i, f) - com
             return Pose(t, com, vel, body, wxyz, None)
-        body0, tether0, e0 = self._sample(i)
-        body1, tether1, e1 = self._sample(i + 1)
-        if tether0 is None or tether1 is None:
-            tether0 = tether1 = None
-        if e0 is None or e1 is None:
-            body = (1 - f) * body0 + f * body1
-            tether = None if tether0 is None else (1 - f) * tether0 + f * tether1
+        s0, s1 = self._sample(i), self._sample(i + 1)
+        with_tether = s0.tether is not None and s1.tether is not None
+        if s0.frame is None or s1.frame is None:
+            body = (1 - f) * s0.body + f * s1.body
+            tether = (1 - f) * s0.tether + f * s1.tether if with_tether else None
             return Pose(t, com, vel, body, wxyz, tether)
-        frame = quat_to_matrix(slerp(matrix_to_quat(e0), matrix_to_quat(e1), f))
+        for sample in (s0, s1):
+            sample.in_spin_frame()
+        frame_t = quat_to_matrix(slerp(s0.frame_wxyz, s1.frame_wxyz, f)).T
 
-        def blend(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-            return ((1 - f) * (a @ e0) + f * (b @ e1)) @ frame.T
+        def blend(a_local: np.ndarray, b_local: np.ndarray) -> np.ndarray:
+            return ((1 - f) * a_local + f * b_local) @ frame_t
 
-        tether = None if tether0 is None else blend(tether0, tether1)
-        return Pose(t, com, vel, blend(body0, body1), wxyz, tether)
+        tether = blend(s0.tether_local, s1.tether_local) if with_tether else None
+        return Pose(t, com, vel, blend(s0.body_local, s1.body_local), wxyz, tether)
 
     def _free_flight(self, i: int, f: float) -> np.ndarray:
         """(B, 3) ECI body positions at fraction f of pose interval i after the cut: the cubic through
