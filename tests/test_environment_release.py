@@ -53,3 +53,25 @@ def test_environment_release_example():
     assert abs(plain_deg) < 0.05
     assert moved_deg == pytest.approx(expected_deg, rel=0.25)
     assert table["drag work until the cut [MJ]"][1] < 0.0
+
+
+def test_checkpoint_resume_with_the_environment_is_bit_identical(tmp_path):
+    """rigid_mmet with J2 and drag on an inclined orbit, Tn = 1.01, checkpointed every 0.5 orbits and
+    resumed from the last one: every environment observable (E_grav_J2, P_drag, W_drag, drag_force_max,
+    density_com) and the poses equal the uninterrupted run bit for bit (RK44 at a fixed step from the
+    same restored state: the symbolic connectors are rebuilt by the scene, they keep no state)."""
+    from mmet_mb import build, simulate
+    from mmet_mb.simulation import Checkpoint
+
+    def scene():
+        p = Parameters()
+        p.environment.j2 = p.environment.drag = True
+        p.orbit.inclination_rad = 0.7
+        return build("rigid_mmet", p)
+    reference = simulate(scene(), 1.01)
+    path = tmp_path / "run.checkpoint"
+    simulate(scene(), 1.01, checkpoint=Checkpoint(str(path), 0.5))
+    resumed = simulate(scene(), 1.01, resume=str(path))
+    assert np.array_equal(reference.t, resumed.t)
+    for name in ("psi", "E_kin", "E_grav_J2", "P_drag", "W_drag", "drag_force_max", "density_com", "body_position"):
+        assert np.array_equal(reference[name].values, resumed[name].values), name
