@@ -47,13 +47,20 @@ ROWS = (("release time [orbits]", "release_orbits", 1.0), ("CoM argument of peri
         ("CoM ascending node at the cut [deg]", "release_system_raan_rad", 180 / math.pi),
         ("CoM semi-major axis at the cut [km]", "release_system_a_m", 1e-3),
         ("payload 1 perigee radius [km]", "release_payload1_r_per_m", 1e-3), ("payload 1 apogee radius [km]", "release_payload1_r_apo_m", 1e-3),
-        ("payload 2 perigee radius [km]", "release_payload2_r_per_m", 1e-3), ("payload 2 apogee radius [km]", "release_payload2_r_apo_m", 1e-3))
+        ("payload 2 perigee radius [km]", "release_payload2_r_per_m", 1e-3), ("payload 2 apogee radius [km]", "release_payload2_r_apo_m", 1e-3),
+        # J2 mean elements (Brouwer–Lyddane, docs/model.md §9): only with J2, NaN in the point-mass column
+        ("CoM mean argument of perigee at the cut [deg]", "release_system_mean_argp_rad", 180 / math.pi),
+        ("payload 1 mean semi-major axis [km]", "release_payload1_mean_a_m", 1e-3),
+        ("payload 1 mean eccentricity", "release_payload1_mean_e", 1.0),
+        ("payload 2 mean semi-major axis [km]", "release_payload2_mean_a_m", 1e-3),
+        ("payload 2 mean eccentricity", "release_payload2_mean_e", 1.0))
 
 
 def main(orbits: float = 20.0, window_rad: float = 0.9) -> dict:
     """Both runs; returns {row: (without, with)} and prints it as a markdown table."""
     plain, env = run(orbits, False, window_rad), run(orbits, True, window_rad)
-    table = {label: (float(plain.ds.attrs[key]) * scale, float(env.ds.attrs[key]) * scale) for label, key, scale in ROWS}
+    table = {label: (float(plain.ds.attrs.get(key, math.nan)) * scale, float(env.ds.attrs[key]) * scale)
+             for label, key, scale in ROWS}
     table["drag work until the cut [MJ]"] = (0.0, float(env["W_drag"].values[
         int(abs(env.t - float(env.ds.attrs["release_time_s"])).argmin())]) * 1e-6)
     print("| quantity | point-mass field | J2 + drag |\n|---|---:|---:|")

@@ -132,3 +132,27 @@ def test_mmet_audit_closes_with_j2_and_drag(model):
     assert W_drag < 0.0
     assert drift <= 1e-9 * results["E_kin"].values[0]
     assert abs(W_drag) > 100 * drift
+
+
+def test_cut_tether_points_are_dragged_in_free_flight():
+    """After a cut the tether's mass points fly on alone (model free_flight): each is dragged as a tube of
+    the tether's outer diameter d and the length ℓ = m/λ its mass stands for, orientation-averaged
+    (A = (2π r² + 2π r ℓ)/4, a quarter of its surface): the Cartesian connector's force equals
+    −½ ρ C_D A |v_rel| v_rel with ρ from the table, to 1e-12 relative."""
+    p = Parameters()
+    p.environment.drag = True
+    r, v = np.array([6.95e6, 1e5, 2e5]), np.array([10.0, 7.5e3, 300.0])
+    mass = 476.0
+    scene = free_flight(p, [FreeBody("m3", mass, "point", r, v)])
+    install_environment(scene)
+    scene.assemble()
+    mbs = scene.mbs
+    (item,) = [k for k in range(mbs.systemData.NumberOfObjects())
+               if mbs.GetObject(k)["objectType"] == "ConnectorCartesianSpringDamper"]
+    force = -np.asarray(mbs.GetObjectOutput(item, exu.OutputVariableType.Force), float)
+    radius, share = p.tether.outer_radius_m, mass / p.tether.line_density_kg_m
+    area = (2 * math.pi * radius**2 + 2 * math.pi * radius * share) / 4
+    wind = v - np.cross([0.0, 0.0, p.environment.earth_rotation_rad_s], r)
+    rho = table_density(np.linalg.norm(r) - p.orbit.earth_radius_m)
+    expected = -0.5 * rho * p.environment.drag_coefficient * area * np.linalg.norm(wind) * wind
+    np.testing.assert_allclose(force, expected, rtol=1e-12)

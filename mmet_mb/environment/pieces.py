@@ -10,6 +10,9 @@
   - a cylinder body: its silhouette area against the wind (on a rigid node, from the node's attitude);
   - a point body that stands for a payload or the motor facility (the dumbbell models, point_mass):
     the orientation-averaged area of that cylinder;
+  - in the free flight after a cut (model ``free_flight``) every other body with mass is a piece of the
+    cut tether flying on alone, with no line to give it a direction: the orientation-averaged area of
+    a tube of the tether's outer diameter and the length its mass stands for (m / line density);
   - a tether segment between consecutive polyline points: half of its cross-flow drag at each end,
     with the segment's direction taken fixed in that end's node frame (its direction at t = 0) and its
     length fixed at its length at t = 0. On a rigid model this is exact (both ends on one body); on the
@@ -95,9 +98,13 @@ def drag_pieces(scene, states0) -> tuple[list[DragPiece], int]:
     stand_ins = {name: (p.payload.radius_m, p.payload.length_m) for name in ("payload1", "payload2")}
     stand_ins.update({name: (p.motor.radius_m, p.motor.length_m) for name in ("motor", "rotor")})
     from .drag import mean_cylinder_area_m2
+    cut_tether = scene.model == "free_flight"
     for body in scene.bodies:
         node = scene.node(body.node_name)
-        if body.shape == "cylinder" and node.kind == "rigid":
+        if body.mass_kg > 0.0 and cut_tether and body.name not in stand_ins and body.shape == "point":
+            share_m = body.mass_kg / p.tether.line_density_kg_m
+            piece(node.name, body.local_position).fixed_area_m2 += mean_cylinder_area_m2(p.tether.outer_radius_m, share_m)
+        elif body.shape == "cylinder" and node.kind == "rigid":
             axis = np.asarray(body.local_rotation, float) @ np.asarray(body.axis_local, float)
             piece(node.name, body.local_position).cylinders.append((body.radius_m, body.length_m, axis))
         elif body.shape == "cylinder":
