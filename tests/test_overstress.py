@@ -198,3 +198,46 @@ def test_viewer_shows_the_break_as_a_release_that_keeps_the_other_sub_span(broke
     assert np.isnan(tether[on_broken]).all() and np.isfinite(tether[~on_broken]).all()
     segments = drawable_segments(tether[tether_segment_pairs(geometry.tether_subspan)])
     assert np.isfinite(segments).all() and np.abs(segments).max() > 0.0
+
+
+def test_energy_books_balance_on_both_sides_of_a_break():
+    """A calm break (ζ = 0, from apogee, strength 2e7 Pa: the lower sub-span passes it near perigee, at
+    t ≈ 3280 s, the other 80 s later): the energy audit (docs/model.md §4) is constant before the break and
+    between the breaks (1e-9 of E_kin: RK44 keeps it to ~2e-10), and steps down at the break by the strain
+    energy of the cut segment, ½ (E·A/L0) (L − L0)², from the recorded length (within 10 %: the rest is the
+    freed payload's straight-line and attitude-hold penalty energy, which leaves with it)."""
+    from mmet_mb.energy import energy_audit
+    p = Parameters()
+    p.tether.damping_ratio = 0.0
+    p.orbit.true_anomaly_rad = math.pi
+    p.tether.tensile_strength_Pa = 2e7
+    p.tether.break_at_strength = True
+    r = simulate_with_breaks("massless_axial", p, 0.5, progress=False, warn=False)
+    a = r.ds.attrs
+    assert a["status"] == "complete" and a["break_count"] >= 1 and a["break_1_time_s"] > 0.0
+    A, scale = energy_audit(r.ds), float(r["E_kin"].values[0])
+    k = int(np.searchsorted(r.t, a["break_1_time_s"]))
+    k2 = int(np.searchsorted(r.t, a["break_2_time_s"])) if a["break_count"] == 2 else len(r.t) - 1
+    assert k2 > k + 2
+    assert np.abs(A[:k + 1] - A[0]).max() <= 1e-9 * scale
+    assert np.abs(A[k + 1:k2 + 1] - A[k + 1]).max() <= 1e-9 * scale
+    L0, EA = p.tether.length_m, p.tether.youngs_modulus_Pa * p.tether.area_m2
+    strain_energy = 0.5 * EA / L0 * (r[f"L{a['break_1_subspan']}"].values[k] - L0) ** 2
+    assert -1.1 * strain_energy <= A[k + 1] - A[k] <= -0.9 * strain_energy
+
+
+def test_discrete_break_frees_the_outboard_piece_and_the_run_goes_on():
+    """discrete_axial above the strength from the start (the tube's own mass raises the root tension): both
+    sub-spans break at t = 0 at the rim, each freeing its mass points with its payload; the run reaches the
+    end, and the freed pieces' stress is no longer watched (they would break again and again)."""
+    p = Parameters()
+    p.tether.tensile_strength_Pa = 2e7
+    p.tether.break_at_strength = True
+    r = simulate_with_breaks("discrete_axial", p, 0.05, progress=False, warn=False)
+    a = r.ds.attrs
+    assert a["status"] == "complete" and a["break_count"] == 2
+    assert r.t[-1] == pytest.approx(a["requested_end_time_s"], rel=1e-12)
+    n = p.discretisation.points_per_subspan
+    pieces = {",".join([f"m{(s - 1) * n + i + 1}" for i in range(n)] + [f"payload{s}"]) for s in (1, 2)}
+    assert {a["break_1_freed"], a["break_2_freed"]} == pieces
+    assert np.isnan(r["L1"].values).all() and np.isnan(r["L2"].values).all()

@@ -66,7 +66,11 @@ def simulate_with_breaks(model: str, params: Parameters | None = None, orbits: f
     options = dict(build_options or {})
 
     def scene_for(cuts: dict):
-        return prepare(build(model, params, cuts=dict(cuts), **options))
+        scene = prepare(build(model, params, cuts=dict(cuts), **options))
+        # A freed payload may re-enter: an outcome (the ReentryWarning at the break), not a failure, as in a
+        # release's free flight; non-finite states still stop the run.
+        scene.stop_below_surface = not cuts
+        return scene
 
     T = params.orbit.period_s
     cuts: dict[int, int] = {}
@@ -78,6 +82,8 @@ def simulate_with_breaks(model: str, params: Parameters | None = None, orbits: f
         while results.ds.attrs.get("status") == "overstressed":
             stop = results.ds.attrs
             t_break, subspan = float(stop["overstress_time_s"]), int(stop["overstress_subspan"])
+            if subspan in cuts:       # the monitor watches unbroken sub-spans only: this would be a bug
+                raise MmetError(f"sub-span {subspan} is already broken")
             approach = scene_for(cuts)
             if t_break > 0.0:
                 path = os.path.join(folder, f"break{len(breaks) + 1}.checkpoint")

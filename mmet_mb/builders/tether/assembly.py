@@ -71,7 +71,7 @@ def build_tethered_mmet(model: str, description: str, p: Parameters, freedoms: F
     _add_motor(scene, layout, bodies, frame, torque_function)
 
     integrals = StepIntegrals(scene, layout, command)
-    monitor = StressMonitor(scene, layout.segments)
+    monitor = StressMonitor(scene)
     scene.add_stateful("length_command", command)
     scene.add_hook("tether_step_integrals", integrals)
     scene.add_stateful("tether_step_integrals", integrals)

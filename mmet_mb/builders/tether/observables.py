@@ -34,8 +34,8 @@ class StressMonitor:
     scene's stop check there (status "overstressed", docs/model.md §4): the first sample above the strength
     ends the run; which sub-span and segment, the stress and the strength go to the attrs."""
 
-    def __init__(self, scene: Scene, segments: list):
-        self.scene, self.segments = scene, segments     # segments: the layout's AxialSegment records
+    def __init__(self, scene: Scene):
+        self.scene = scene
         self.warned = False
         self.over = None        # (t of the chunk, row, segment, stress Pa) of the chunk's first overstressed sample
 
@@ -51,9 +51,9 @@ class StressMonitor:
     def set_state(self, state: dict) -> None:
         self.warned = state["warned"]
 
-    def check(self, t, segment_stress) -> None:
-        """``segment_stress`` (n, segments), Pa: the peak up to the first sample above the strength (the run
-        ends there), and that sample."""
+    def check(self, t, segment_stress, segments: list) -> None:
+        """``segment_stress`` (n, segments), Pa, of the AxialSegment records ``segments``: the peak up to the
+        first sample above the strength (the run ends there), and that sample."""
         self.over = None
         if not len(t) or not segment_stress.shape[1]:
             return
@@ -66,7 +66,7 @@ class StressMonitor:
         if not len(rows):
             return
         k = int(rows[0])
-        seg = self.segments[int(np.argmax(segment_stress[k]))]
+        seg = segments[int(np.argmax(segment_stress[k]))]
         self.over = (t, k, seg, float(stress[k]))
         attrs["stress_warning"] = (f"tether stress {stress[k]:.4g} Pa exceeds the tensile strength "
                                    f"{strength:.4g} Pa at t = {t[k]:.6g} s (sub-span {seg.subspan})")
@@ -148,6 +148,7 @@ class TetherObservables:
                     out[f"pendular_zy_{label}"] = np.arctan2(local[:, 2], local[:, 0])
         out["tension_max"] = tension.max(axis=1) if len(layout.segments) else np.zeros(n)
         out["stress_max"] = out["tension_max"] / self.scene.params.tether.area_m2
-        self.monitor.check(t, tension / self.scene.params.tether.area_m2)
+        watched = [j for j, seg in enumerate(layout.segments) if seg.subspan not in layout.cuts]   # not a broken one
+        self.monitor.check(t, tension[:, watched] / self.scene.params.tether.area_m2, [layout.segments[j] for j in watched])
         out["E_dissipated"], out["W_reel"], out["W_motor"] = self.integrals.at_samples(t)
         return out
