@@ -57,9 +57,9 @@ def load_dict(params, data: dict[str, Any]):
     sections = sections_of(params)
     for section_name, values in data.items():
         if section_name not in sections:
-            raise ParameterError(f"unknown parameter section [{section_name}]; allowed: {', '.join(sections)}")
+            raise ParameterError(f"unknown parameter section [{printable(section_name)}]; allowed: {', '.join(sections)}")
         if not isinstance(values, dict):
-            raise ParameterError(f"[{section_name}] must be a table of parameters")
+            raise ParameterError(f"[{printable(section_name)}] must be a table of parameters")
         for key, value in values.items():
             set_parameter(params, f"{section_name}.{key}", value, validate_now=False)
     validate(params)
@@ -72,7 +72,7 @@ def field_of(section, key: str, section_name: str):
         if f.name == key:
             return f
     allowed = ", ".join(f.name for f in dataclasses.fields(section))
-    raise ParameterError(f"unknown parameter {section_name}.{key}; allowed in [{section_name}]: {allowed}")
+    raise ParameterError(f"unknown parameter {section_name}.{printable(key)}; allowed in [{section_name}]: {allowed}")
 
 
 def set_parameter(params, dotted: str, value, *, validate_now: bool = True) -> None:
@@ -130,6 +130,11 @@ def coerce(value, current, name: str):
         kind = type(current).__name__ if not isinstance(current, list) else "list of numbers"
         raise ParameterError(f"{name} = {_short(value)} is not a valid {kind}") from None
     return value
+
+
+def printable(name: str) -> str:
+    """A section or key name as typed, or its repr if it holds characters that would break the line."""
+    return name if name.isprintable() else repr(name)
 
 
 def _short(value) -> str:

@@ -203,7 +203,7 @@ class ControlParams:
     period_s: float = _p(1.0, "s", 0, None, doc="control period with zero-order hold; 0 = every step")
     rate_limit_m_s: float = _p(10.0, "m/s", 0, None, low_open=True, doc="reel rate limit |dL_cmd/dt|")
     length_bound_fraction: float = _p(0.05, "1", 0, 0.9, doc="|ΔL| ≤ fraction · L0")
-    kappa: float = _p(1.02, "1", 0, None, doc="reference spin-up factor over the nominal τ/I_nom")
+    kappa: float = _p(1.02, "1", 0, 1e3, doc="reference spin-up factor over the nominal τ/I_nom (1e303 overflowed ψ_ref)")
     reference_offset_rad: float = _p(0.0, "rad", -3, 3,
                                      doc="ψ_ref(0) − ψ_in(0): start ahead of (> 0) or behind the reference")
     K_e: float = _p(5.0, "1/rad", 0, None, low_open=True, doc="FLC error gain onto the normalised universe")

@@ -21,6 +21,10 @@ MAX_BODY_TO_EARTH_MASS = 1e-9
 # The lightest payload or motor: at 1e-6 kg a payload on the default tether has an axial mode of 1.2e4 rad/s
 # (explicit step 2e-4 s); at 1e-30 kg it was 1e16 rad/s (docs/model.md §2.6).
 MIN_BODY_MASS_KG = 1e-6
+# The smallest sizes: a millimetre for the bodies, a metre of tether, a micrometre of tube radius. Far below
+# them products such as m·r² underflow (a 1e-300 m payload arm has no spin inertia) (docs/model.md §2.6).
+SMALLEST_SIZES_M = {"motor.radius_m": 1e-3, "motor.length_m": 1e-3, "payload.radius_m": 1e-3,
+                    "payload.length_m": 1e-3, "tether.length_m": 1.0, "tether.outer_radius_m": 1e-6}
 # A run that needs more steps than this per orbit does not finish in useful time (the default models take
 # 800-9000; 1e7 is hours per orbit): refused, naming what sets the step (docs/model.md §2.6).
 MAX_STEPS_PER_ORBIT = 1e7
@@ -129,15 +133,17 @@ def _check_tether_sections(t) -> None:
 
 
 def _check_body_sizes(p) -> None:
-    """No body is larger than the perigee's height above the re-entry floor (it would not fit there; and
-    a 1e75 m motor overflowed the inertias)."""
+    """Sizes between a floor (SMALLEST_SIZES_M) and the perigee's height above the re-entry floor: a larger
+    body would not fit there (a 1e75 m motor overflowed the inertias); a 1e-300 m one has no inertia."""
     clearance_m = p.orbit.perigee_radius_m - p.orbit.reentry_floor_m
-    for name in ("motor.radius_m", "motor.length_m", "payload.radius_m", "payload.length_m", "tether.outer_radius_m"):
+    for name, smallest_m in SMALLEST_SIZES_M.items():
         section, _, key = name.partition(".")
         size = getattr(getattr(p, section), key)
         if size > clearance_m:
             raise ParameterError(f"{name} = {size:g} m is larger than the perigee's height above the re-entry floor "
-                                 f"({clearance_m:g} m): allowed range (0, {clearance_m:g}] m")
+                                 f"({clearance_m:g} m): allowed range [{smallest_m:g}, {clearance_m:g}] m")
+        if size < smallest_m:
+            raise ParameterError(f"{name} = {size:g} m is outside the allowed range [{smallest_m:g}, {clearance_m:g}] m")
 
 
 def _check_masses(p) -> None:

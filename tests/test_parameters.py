@@ -28,6 +28,29 @@ def test_toml_round_trip(tmp_path):
     assert Parameters.from_toml(path) == p
 
 
+# Wrong types, NaN, ±inf and numbers too large for a float (issue 13): one line naming the parameter.
+MALFORMED_VALUES = [
+    ("[payload]\nmass_kg = nan\n", ["payload.mass_kg = nan", "(0, inf)"]),
+    ("[payload]\nmass_kg = inf\n", ["payload.mass_kg = inf", "allowed range"]),
+    ("[initial]\nspin_rate_ratio = -inf\n", ["initial.spin_rate_ratio = -inf", "[-10000, 10000]"]),
+    ("[payload]\nmass_kg = " + "9" * 400 + "\n", ["payload.mass_kg", "not a valid float"]),
+    ("[payload]\nmass_kg = \"heavy\"\n", ["payload.mass_kg = 'heavy' is not a valid float"]),
+    ("[payload]\nmass_kg = [1.0]\n", ["payload.mass_kg = [1.0] is not a valid float"]),
+    ("[payload]\nmass_kg = { value = 1.0 }\n", ["payload.mass_kg", "not a valid float"]),
+    ("[payload]\nmass_kg = true\n", ["payload.mass_kg = True is not a valid float"]),
+    ("[tether]\ntension_only = 1.5\n", ["tether.tension_only = 1.5 is not a valid bool"]),
+    ("[discretisation]\npoints_per_subspan = inf\n", ["discretisation.points_per_subspan = inf is not a valid int"]),
+    ("[discretisation]\npositions = 0.5\n", ["discretisation.positions = 0.5 is not a valid list of numbers"]),
+    ("[discretisation]\npositions = [true]\n", ["discretisation.positions", "list of numbers"]),
+    ("[discretisation]\npositions = [0.5, nan]\n", ["discretisation.positions = nan"]),
+    ("[motor]\nreaction = 3\n", ["motor.reaction = 3 is not a valid str"]),
+    ("[solver]\nmethod = [\"RK44\"]\n", ["solver.method", "not available"]),
+    ("orbit = 3\n", ["[orbit] must be a table"]),
+    ("[orbit.extra]\nx = 1\n", ["unknown parameter orbit.extra"]),
+    ("[orbit\n", ["not valid TOML"]),
+]
+
+
 @pytest.mark.parametrize("text, words", [
     ("[orbit]\neccentricity = 1.2\n", ["orbit.eccentricity", "[0, 1)"]),
     ("[payload]\nmass_kg = -1.0\n", ["payload.mass_kg", "(0, inf"]),
@@ -38,7 +61,7 @@ def test_toml_round_trip(tmp_path):
     ("[motor]\nreaction = \"floor\"\n", ["motor.reaction", "external, stator"]),
     ("[discretisation]\npoints_per_subspan = 2.5\n", ["discretisation.points_per_subspan", "not a valid int"]),
     ("[discretisation]\npositions = [0.5, 0.2]\n", ["discretisation.positions"]),
-])
+] + MALFORMED_VALUES)
 def test_bad_input_gets_one_line_error(text, words):
     with pytest.raises(ParameterError) as err:
         Parameters.from_toml_string(text)
@@ -97,34 +120,6 @@ def test_non_utf8_parameter_file_is_one_line_error(tmp_path):
     assert "not UTF-8" in message and "line 1" in message and "0xe4" in message and str(path) in message
 
 
-@pytest.mark.parametrize("text, words", [
-    ("[payload]\nmass_kg = nan\n", ["payload.mass_kg = nan", "(0, inf)"]),
-    ("[payload]\nmass_kg = inf\n", ["payload.mass_kg = inf", "allowed range"]),
-    ("[initial]\nspin_rate_ratio = -inf\n", ["initial.spin_rate_ratio = -inf", "[-10000, 10000]"]),
-    ("[payload]\nmass_kg = " + "9" * 400 + "\n", ["payload.mass_kg", "not a valid float"]),
-    ("[payload]\nmass_kg = \"heavy\"\n", ["payload.mass_kg = 'heavy' is not a valid float"]),
-    ("[payload]\nmass_kg = [1.0]\n", ["payload.mass_kg = [1.0] is not a valid float"]),
-    ("[payload]\nmass_kg = { value = 1.0 }\n", ["payload.mass_kg", "not a valid float"]),
-    ("[payload]\nmass_kg = true\n", ["payload.mass_kg = True is not a valid float"]),
-    ("[tether]\ntension_only = 1.5\n", ["tether.tension_only = 1.5 is not a valid bool"]),
-    ("[discretisation]\npoints_per_subspan = inf\n", ["discretisation.points_per_subspan = inf is not a valid int"]),
-    ("[discretisation]\npositions = 0.5\n", ["discretisation.positions = 0.5 is not a valid list of numbers"]),
-    ("[discretisation]\npositions = [true]\n", ["discretisation.positions", "list of numbers"]),
-    ("[discretisation]\npositions = [0.5, nan]\n", ["discretisation.positions = nan"]),
-    ("[motor]\nreaction = 3\n", ["motor.reaction = 3 is not a valid str"]),
-    ("[solver]\nmethod = [\"RK44\"]\n", ["solver.method", "not available"]),
-    ("orbit = 3\n", ["[orbit] must be a table"]),
-    ("[orbit.extra]\nx = 1\n", ["unknown parameter orbit.extra"]),
-    ("[orbit\n", ["not valid TOML"]),
-])
-def test_malformed_toml_values_get_one_line_errors(text, words):
-    """Wrong types, NaN, ±inf and numbers too large for a float: one line naming the parameter."""
-    with pytest.raises(ParameterError) as err:
-        Parameters.from_toml_string(text)
-    message = str(err.value)
-    assert "\n" not in message
-    for word in words:
-        assert word in message
 
 
 @pytest.mark.parametrize("mass_kg", ["1e300", "1e-30", "1e20"])

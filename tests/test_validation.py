@@ -124,5 +124,20 @@ def test_bodies_larger_than_the_clearance_are_refused():
     """A motor 1e75 m long overflowed the inertias; no body may be larger than the perigee's height above
     the re-entry floor (6.89e6 − 6.471e6 = 4.19e5 m with the defaults)."""
     p = Parameters()
-    with pytest.raises(ParameterError, match=r"^motor.length_m = 1e\+75 m .* allowed range \(0, 419000\] m$"):
+    with pytest.raises(ParameterError, match=r"^motor.length_m = 1e\+75 m .* allowed range \[0.001, 419000\] m$"):
         set_parameter(p, "motor.length_m", 1e75)
+    with pytest.raises(ParameterError, match=r"^payload.radius_m = 1e-300 m is outside the allowed range \[0.001, "):
+        set_parameter(Parameters(), "payload.radius_m", 1e-300)
+    with pytest.raises(ParameterError, match=r"^tether.length_m = 0.5 m is outside the allowed range \[1, "):
+        set_parameter(Parameters(), "tether.length_m", 0.5)
+
+
+def test_fuzz_findings_are_one_line_errors():
+    """What the fuzzing found (docs/model.md §2.6): control.kappa = 1.8e303 overflowed the tracking
+    reference (now at most 1e3); a TOML key or section holding a newline broke the one-line message."""
+    with pytest.raises(ParameterError, match=r"^control.kappa = 1.835e\+303 is outside the allowed range \[0, 1000\]$"):
+        set_parameter(Parameters(), "control.kappa", 1.835e303)
+    for text in ('[control]\n"\\n" = 1\n', '"\\n" = 1\n', '["a\\tb"]\nx = 1\n'):
+        with pytest.raises(ParameterError) as err:
+            Parameters.from_toml_string(text)
+        assert "\n" not in str(err.value) and "\t" not in str(err.value) and "unknown parameter" in str(err.value)
