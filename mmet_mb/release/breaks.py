@@ -8,7 +8,7 @@ release (:mod:`.phases`):
 
 A. the run; it stops as "overstressed" at the first sample t* above the strength;
 B. a fresh scene simulated again to exactly t* (the same grid, so the same trajectory up to the round-off of
-   the last chunk's shorter span: 1.5e-8 of the stress at the break of tests/test_overstress.py, whose rotor
+   the last chunk's shorter span: 6e-8 of the stress at the break of tests/test_overstress.py, whose rotor
    whirls), checkpointed there; the break records this run's sample;
 C. the scene after the break, ``build(..., cuts={sub-span: segment})`` (the same bodies without the broken
    segment and what tied the freed bodies to the rotor's side), resumed from that checkpoint to the end.

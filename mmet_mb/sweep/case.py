@@ -55,7 +55,7 @@ def run_case(task: CaseTask) -> dict[str, Any]:
     """Build, simulate (no progress bar) and save one case; never raises for the case's own failure.
 
     Returns ``{"index", "status", "message", "wall_s", "t_end_s"}``; status is ``complete``, ``diverged``,
-    ``interrupted``/``stopped`` (as the results' status) or ``failed`` (any other exception).
+    ``interrupted``/``stopped``/``overstressed`` (as the results' status) or ``failed`` (any other exception).
     """
     from ..models import build
     from ..simulation import simulate   # looked up at call time (tests replace it)
