@@ -14,6 +14,7 @@ import subprocess
 import sys
 import time
 
+import numpy as np
 import pytest
 
 from mmet_mb.cli import main
@@ -155,3 +156,20 @@ def test_figures_say_a_directory_is_a_directory(tmp_path, capsys):
     assert main(["figures", str(tmp_path), "--out", str(tmp_path / "figs")]) == 2
     line = _one_error_line(capsys.readouterr().err)
     assert str(tmp_path) in line and "is a directory" in line and "does not exist" not in line
+
+
+def test_figure_set_runs_a_damaged_cached_run_again(tmp_path):
+    """`figures --all` reuses its cached runs; one whose parameters_toml is damaged is simulated again
+    (truth: a fresh run of the same model and parameters, bit-identical) instead of a TOML traceback."""
+    import xarray as xr
+
+    from mmet_mb import Parameters
+    from mmet_mb.figures.figure_set import cached_run
+    first = cached_run("dumbbell_tether", Parameters(), 0.01, tmp_path)
+    (path,) = tmp_path.glob("*.nc")
+    ds = xr.load_dataset(path)
+    ds.attrs["parameters_toml"] = "[tether\nlength_m = = 1"
+    ds.to_netcdf(path)
+    again = cached_run("dumbbell_tether", Parameters(), 0.01, tmp_path)
+    assert again.params == Parameters()
+    np.testing.assert_array_equal(again["psi"].values, first["psi"].values)

@@ -16,7 +16,7 @@ from ..parameters import Parameters
 from ..results import Results, ResultsFileError
 from ..simulation import simulate
 from .control import plot_comparison, plot_control_surface, plot_membership_functions
-from .thesis import write_figures
+from .thesis import check_parameters, write_figures
 
 THESIS_MODELS = ["dumbbell_tether", "dumbbell_mmet", "cylindrical_mmet", "rigid_mmet", "massless_axial",
                  "massless_axial_torsional", "massless_flexible", "discrete_axial", "discrete_axial_torsional",
@@ -31,6 +31,7 @@ def cached_run(model: str, params: Parameters, orbits: float, cache: Path, progr
     if path.is_file():
         try:
             cached = Results.load(path)
+            check_parameters(cached)            # a damaged cache file is run again, not a traceback
             if cached.params == params and abs(cached.orbits[-1] - orbits) < 1e-9:
                 return cached
         except ResultsFileError:
