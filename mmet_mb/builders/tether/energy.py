@@ -143,11 +143,14 @@ class StepIntegrals:
             dVdt_e = -clamp.stiffness_Nm_rad * rho2 * clamp.fraction * rate_m / ell_m**3
             reel += 0.5 * h * (dVdt_s[:-1] + dVdt_e[1:])                      # ∂V/∂t of the clamp
             jump += 0.5 * clamp.stiffness_Nm_rad * rho2 * (1.0 / ell_p**2 - 1.0 / ell_m**2)
+        omega: dict = {}                              # global ω per node, each computed once
         for spring in layout.rotary:
             if np.any(spring.rotational_damping > 0.0):
+                for node in (spring.node0, spring.node1):
+                    if node not in omega:
+                        omega[node] = steps.omega_global(node)
                 # what the RigidBodySpringDamper's damper sees: A0ᵀ(ω1 − ω0), global ω of both bodies
-                w = np.einsum("nji,nj->ni", steps.rotation[spring.node0],
-                              steps.omega_global(spring.node1) - steps.omega_global(spring.node0))
+                w = np.einsum("nji,nj->ni", steps.rotation[spring.node0], omega[spring.node1] - omega[spring.node0])
                 P = np.einsum("ni,i->n", w * w, spring.rotational_damping)
                 diss += _step_integrals(P, P, ts)
         P_motor = motor_power(steps)

@@ -150,9 +150,9 @@ class TetherLayout:
     # -- segment kinematics on sampled states -------------------------------------------------------------
     @staticmethod
     def segment_vectors(states, seg: AxialSegment):
-        d = states.point(seg.end.node, seg.end.local) - states.point(seg.start.node, seg.start.local)
-        v = states.point_velocity(seg.end.node, seg.end.local) - states.point_velocity(seg.start.node, seg.start.local)
-        return d, v
+        """The segment's vector (start → end) and its rate, (n, 3) each."""
+        (p_end, v_end), (p_start, v_start) = _attach_kinematics(states, seg.end), _attach_kinematics(states, seg.start)
+        return p_end - p_start, v_end - v_start
 
     def segment_length(self, states, seg: AxialSegment) -> np.ndarray:
         """Length of the tether segment (to the payload's face for the last one), m."""
@@ -185,3 +185,11 @@ class TetherLayout:
         """The clamp target's position in the rotor frame, (n, 3)."""
         d = states.point(clamp.target.node, clamp.target.local) - states.position["rotor"]
         return np.einsum("nji,nj->ni", states.rotation["rotor"], d)
+
+
+def _attach_kinematics(states, point: AttachPoint):
+    """Position and velocity of an attach point, (n, 3) each: a body centre (all but the rim) is the node
+    itself, which spares the rotation of the per-step energy integrals (the same numbers: R·0 = 0)."""
+    if not np.any(point.local):
+        return states.position[point.node], states.velocity[point.node]
+    return states.point(point.node, point.local), states.point_velocity(point.node, point.local)
