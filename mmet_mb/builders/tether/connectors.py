@@ -37,7 +37,7 @@ import numpy as np
 import exudyn as exu
 from exudyn.advancedUtilities import CreateSymbolicUserFunction
 from exudyn.itemInterface import (
-    MarkerBodyPosition, MarkerBodyRigid, MarkerNodePosition, ObjectConnectorRigidBodySpringDamper,
+    MarkerBodyPosition, MarkerBodyRigid, MarkerNodePosition, MarkerNodeRigid, ObjectConnectorRigidBodySpringDamper,
     ObjectConnectorSpringDamper, ObjectGenericODE2, VObjectConnectorRigidBodySpringDamper,
     VObjectConnectorSpringDamper, VObjectGenericODE2,
 )
@@ -73,6 +73,8 @@ class Connectors:
             mbs = self.scene.mbs
             if node.kind == "point" or (not rigid and not np.any(key[1])):   # centre: the node's position
                 self.markers[key] = mbs.AddMarker(MarkerNodePosition(nodeNumber=node.node))
+            elif not np.any(key[1]):                                          # centre: the node's frame
+                self.markers[key] = mbs.AddMarker(MarkerNodeRigid(nodeNumber=node.node))
             elif rigid:
                 self.markers[key] = mbs.AddMarker(MarkerBodyRigid(bodyNumber=node.body,
                                                                   localPosition=list(map(float, local))))
