@@ -83,13 +83,15 @@ class Results:
                     attrs: dict) -> "Results":
         ds = static_dataset(scene)
         ds = ds.assign_coords(t=("t", t, {"units": "s"}), t_pose=("t_pose", t_pose, {"units": "s"}))
+        variables = {}      # added in one merge: one ds[name] = ... each re-aligns the whole Dataset
         for name, values in scalars.items():
             dims = ("t",) if values.ndim == 1 else ("t", "xyz")
-            ds[name] = (dims, values, {"units": unit_of(name)} if unit_of(name) else {})
+            variables[name] = (dims, values, {"units": unit_of(name)} if unit_of(name) else {})
         for name, values in poses.items():
             second = {"body_position": "body", "body_quaternion": "body", "tether_position": "tether_point"}[name]
             last = "wxyz" if name == "body_quaternion" else "xyz"
-            ds[name] = (("t_pose", second, last), values, {"units": unit_of(name)} if unit_of(name) else {})
+            variables[name] = (("t_pose", second, last), values, {"units": unit_of(name)} if unit_of(name) else {})
+        ds = ds.assign(variables)
         ds.attrs.update(attrs)
         return cls(ds)
 
