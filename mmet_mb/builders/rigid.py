@@ -9,7 +9,8 @@ hub. Payload centres sit at ±d, d = r_M + L0 + h_P/2 (the geometry of docs/mode
 * ``rigid_mmet`` (§3.6): plus the tether tube's mass, rigid, lumped into N mass points per sub-span.
 
 Gravity: point masses are their own gravity points (exact); each cylinder carries seven gravity points
-that reproduce its inertia about its centre (exact to quadrupole order; see gravity.py).
+that reproduce its inertia about its centre (exact to quadrupole order; see gravity.py). The body's
+whole set is then reduced to a few points with the same force and torque to round-off (axial_gravity.py).
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ from ..discretisation import lump_subspan
 from ..gravity import cylinder_inertia
 from ..parameters import Parameters, subspan_positions
 from ..scene import BodyRecord, Scene, TetherPoint
+from .axial_gravity import reduce_axial_set
 from .common import (add_motor, add_rigid_node, combine_parts, initial_frame, new_scene, point_part,
                      rigid_part)
 
@@ -100,6 +102,8 @@ def _build_rigid(model, p: Parameters, *, motor_mass, cylinders, tube, motor, to
     mass, com, inertia, gravity_set = combine_parts(parts)
     if not cylinders:
         inertia[0, 0] = DUMBBELL_AXIAL_INERTIA_FRACTION * inertia[1, 1]
+    # Same force and torque to round-off from 8 instead of 34 points (rigid_mmet): axial_gravity.py.
+    gravity_set = reduce_axial_set(*gravity_set, r_min_m=p.orbit.earth_radius_m)
 
     name = "rotor" if stator_mode else "tether"
     rotor = add_rigid_node(scene, name, frame, com, np.eye(3), mass, inertia, gravity_set)
