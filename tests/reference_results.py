@@ -14,6 +14,9 @@ History (newest last):
   and the sparse / per-body mass-matrix solve; end values moved by round-off amplified over Tn = 1.01:
   ≤ 4e-10 relative in axial deflections and stress, ≤ 2e-8 in E_elastic and E_dissipated, ψ ≤ 5e-11 rad;
   rigid models unchanged.
+- 2026-12-15: the rigid models' reduced gravity set (issue 15, builders/axial_gravity.py): cylindrical_mmet
+  and rigid_mmet moved by round-off (≤ 1.7e-14 relative); the release run's facility Δv, zero by physics,
+  from 1.6e-12 to 4.5e-13 m/s.
 """
 
 from __future__ import annotations
