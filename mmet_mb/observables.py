@@ -20,12 +20,42 @@ def rotation_matrices(rotation_vectors: np.ndarray) -> np.ndarray:
     return Rotation.from_rotvec(rotation_vectors).as_matrix()
 
 
+_NEXT, _AFTER = [1, 2, 0], [2, 0, 1]
+
+
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a × b over the last axis, with broadcasting: the same products as ``np.cross`` (so the same bits),
+    without its axis bookkeeping, which costs more than the arithmetic on a chunk's samples."""
+    a, b = np.asarray(a), np.asarray(b)
+    return a[..., _NEXT] * b[..., _AFTER] - a[..., _AFTER] * b[..., _NEXT]
+
+
+def dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise a·b of (n, 3) arrays → (n,)."""
+    return np.einsum("ni,ni->n", a, b)
+
+
+def plane_angle_and_rate(d, d_dot, P, Q, normal):
+    """Angle from P towards Q of a line d projected on the plane ⊥ normal, and its rate (rad, rad/s).
+
+    ``d``, ``d_dot``: (n, 3) or (3,); P, Q, normal: the plane's axes (3,). The inertial spin angle ψ_in of
+    docs/model.md: the observables and the tracking reference both read it here.
+    """
+    d, d_dot = np.atleast_2d(d), np.atleast_2d(d_dot)
+    d_plane = d - (d @ normal)[:, None] * normal
+    d_plane_dot = d_dot - (d_dot @ normal)[:, None] * normal
+    angle = np.arctan2(d_plane @ Q, d_plane @ P)
+    rate = (cross(d_plane, d_plane_dot) @ normal) / dot(d_plane, d_plane)
+    return angle, rate
+
+
 class States:
     """Node kinematics at n samples: positions, velocities, rotations, angular velocities."""
 
     def __init__(self, scene: Scene, t: np.ndarray, q: np.ndarray, q_t: np.ndarray):
         self.scene, self.t = scene, t
         self.position, self.velocity, self.rotation, self.omega_local = {}, {}, {}, {}
+        self._memo = {}          # body and node kinematics derived once per States (they are asked for repeatedly)
         for node in scene.nodes:
             idx = node.ode2_index
             self.position[node.name] = node.reference[:3] + q[:, idx[:3]]
@@ -41,8 +71,14 @@ class States:
         """All nodes' velocities and angular velocities side by side, (n, 6·nodes) (for finiteness checks)."""
         return np.concatenate([np.hstack([self.velocity[k], self.omega_local[k]]) for k in self.velocity], axis=1)
 
+    def _memoised(self, key, compute):
+        if key not in self._memo:
+            self._memo[key] = compute()
+        return self._memo[key]
+
     def omega_global(self, node_name: str) -> np.ndarray:
-        return np.einsum("nij,nj->ni", self.rotation[node_name], self.omega_local[node_name])
+        return self._memoised(("omega", node_name), lambda: np.einsum("nij,nj->ni", self.rotation[node_name],
+                                                                      self.omega_local[node_name]))
 
     def point(self, node_name: str, local) -> np.ndarray:
         """World position of a point fixed in a node's frame, (n, 3)."""
@@ -50,15 +86,15 @@ class States:
 
     def point_velocity(self, node_name: str, local) -> np.ndarray:
         arm = self.rotation[node_name] @ np.asarray(local, float)
-        return self.velocity[node_name] + np.cross(self.omega_global(node_name), arm)
+        return self.velocity[node_name] + cross(self.omega_global(node_name), arm)
 
     def body_position(self, body_name: str) -> np.ndarray:
         b = self.scene.body(body_name)
-        return self.point(b.node_name, b.local_position)
+        return self._memoised(("position", body_name), lambda: self.point(b.node_name, b.local_position))
 
     def body_velocity(self, body_name: str) -> np.ndarray:
         b = self.scene.body(body_name)
-        return self.point_velocity(b.node_name, b.local_position)
+        return self._memoised(("velocity", body_name), lambda: self.point_velocity(b.node_name, b.local_position))
 
     def body_rotation(self, body_name: str) -> np.ndarray:
         b = self.scene.body(body_name)
@@ -67,7 +103,7 @@ class States:
 
 def _angle_between(u, v, axis):
     """Signed angle from u to v about axis (all (n, 3))."""
-    return np.arctan2(np.einsum("ni,ni->n", np.cross(u, v), axis), np.einsum("ni,ni->n", u, v))
+    return np.arctan2(dot(cross(u, v), axis), dot(u, v))
 
 
 def _unit(v):
@@ -87,18 +123,15 @@ def scalar_observables(states: States) -> dict[str, np.ndarray]:
     perifocal = perifocal_to_eci(p.orbit.inclination_rad, p.orbit.raan_rad, p.orbit.arg_perigee_rad)
     P, Q, normal = (np.broadcast_to(perifocal[:, k], r_com.shape) for k in range(3))
     out["theta"] = np.arctan2(np.einsum("ni,ni->n", r_com, Q), np.einsum("ni,ni->n", r_com, P))
-    theta_dot = np.einsum("ni,ni->n", np.cross(r_com, v_com), normal) / out["R"] ** 2
+    theta_dot = dot(cross(r_com, v_com), normal) / out["R"] ** 2
     out["theta_dot"] = theta_dot
 
     if scene.payloads:
         hub, payload = scene.hub, scene.payloads[0]
         d = states.body_position(payload) - states.body_position(hub)
         d_dot = states.body_velocity(payload) - states.body_velocity(hub)
-        d_plane = d - np.einsum("ni,ni->n", d, normal)[:, None] * normal
-        d_plane_dot = d_dot - np.einsum("ni,ni->n", d_dot, normal)[:, None] * normal
-        psi_inertial = np.arctan2(np.einsum("ni,ni->n", d_plane, Q), np.einsum("ni,ni->n", d_plane, P))
-        psi_inertial_dot = (np.einsum("ni,ni->n", np.cross(d_plane, d_plane_dot), normal)
-                            / np.einsum("ni,ni->n", d_plane, d_plane))
+        psi_inertial, psi_inertial_dot = plane_angle_and_rate(d, d_dot, perifocal[:, 0], perifocal[:, 1],
+                                                              perifocal[:, 2])
         out["psi_inertial"] = psi_inertial
         out["psi_dot"] = psi_inertial_dot - theta_dot
         u = _unit(d)
@@ -120,7 +153,7 @@ def scalar_observables(states: States) -> dict[str, np.ndarray]:
                                                                  n.gravity_points_local)
         E_grav -= mu * np.sum(n.gravity_masses_kg / np.linalg.norm(points, axis=2), axis=1)
         spin = np.einsum("nij,jk,nk->ni", states.rotation[n.name], n.inertia_local, w)
-        H += n.mass_kg * np.cross(states.position[n.name], v) + spin
+        H += n.mass_kg * cross(states.position[n.name], v) + spin
     out["E_kin"], out["E_grav"], out["H"] = E_kin, E_grav, H
     if scene.elastic_energy_terms:
         out["E_elastic"] = sum(term(states) for term in scene.elastic_energy_terms)
@@ -146,19 +179,36 @@ def motor_power(states: States) -> np.ndarray:
     return torque * omega_rel
 
 
+def _points(states: States, fixed) -> np.ndarray:
+    """World positions (n, k, 3) of k points fixed in node frames, ``fixed`` = [(node name, local), ...];
+    one product per node rather than per point (a rigid model has one node carrying every body)."""
+    out = np.empty((len(states.t), len(fixed), 3))
+    by_node: dict[str, list[int]] = {}
+    for k, (node_name, _) in enumerate(fixed):
+        by_node.setdefault(node_name, []).append(k)
+    for node_name, ks in by_node.items():
+        local = np.array([fixed[k][1] for k in ks], float)
+        out[:, ks] = states.position[node_name][:, None, :] + np.einsum("nij,kj->nki", states.rotation[node_name], local)
+    return out
+
+
 def pose_arrays(states: States) -> dict[str, np.ndarray]:
     """Body positions and quaternions (w, x, y, z), tether polyline points, for the viewer."""
     scene = states.scene
     n = len(states.t)
-    positions = np.stack([states.body_position(b.name) for b in scene.bodies], axis=1)
-    rotations = np.stack([states.body_rotation(b.name) for b in scene.bodies], axis=1)
-    quaternions = Rotation.from_matrix(rotations.reshape(-1, 3, 3)).as_quat(scalar_first=True).reshape(n, -1, 4)
+    positions = _points(states, [(b.node_name, b.local_position) for b in scene.bodies])
+    quaternions = np.empty((n, len(scene.bodies), 4))
+    by_frame: dict[tuple, list[int]] = {}     # bodies with the same node and the same local rotation
+    for k, b in enumerate(scene.bodies):
+        by_frame.setdefault((b.node_name, np.asarray(b.local_rotation, float).tobytes()), []).append(k)
+    for ks in by_frame.values():
+        rotation = states.body_rotation(scene.bodies[ks[0]].name)
+        quaternions[:, ks] = Rotation.from_matrix(rotation).as_quat(scalar_first=True)[:, None, :]
     # One sign convention (w >= 0) so interpolating consumers do not see spurious flips.
     quaternions *= np.where(quaternions[..., :1] < 0.0, -1.0, 1.0)
     out = {"body_position": positions, "body_quaternion": quaternions}
     if scene.tether_points:
-        out["tether_position"] = np.stack([states.point(tp.node_name, tp.local_position)
-                                           for tp in scene.tether_points], axis=1)
+        out["tether_position"] = _points(states, [(tp.node_name, tp.local_position) for tp in scene.tether_points])
     return out
 
 

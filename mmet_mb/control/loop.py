@@ -22,6 +22,7 @@ import math
 import numpy as np
 
 from ..errors import ParameterError
+from ..observables import plane_angle_and_rate
 from ..orbit import perifocal_to_eci
 from ..parameters import ControlParams
 from ..simulation import current_states
@@ -58,7 +59,7 @@ class TrackingReference:
         hub, payload = self.scene.hub, self.scene.payloads[0]
         d = states.body_position(payload) - states.body_position(hub)
         d_dot = states.body_velocity(payload) - states.body_velocity(hub)
-        return _plane_angle_and_rate(d, d_dot, self.P, self.Q, self.normal)
+        return plane_angle_and_rate(d, d_dot, self.P, self.Q, self.normal)
 
     def __call__(self, states) -> dict:
         """Observable: e (wrapped here; unwrapped over the run with the other angles) and ec."""
@@ -67,14 +68,8 @@ class TrackingReference:
         return {"e": e, "ec": self.psi_ref_dot(states.t) - rate}
 
 
-def _plane_angle_and_rate(d, d_dot, P, Q, normal):
-    d = np.atleast_2d(d)
-    d_dot = np.atleast_2d(d_dot)
-    d_plane = d - (d @ normal)[:, None] * normal
-    d_plane_dot = d_dot - (d_dot @ normal)[:, None] * normal
-    angle = np.arctan2(d_plane @ Q, d_plane @ P)
-    rate = (np.cross(d_plane, d_plane_dot) @ normal) / np.einsum("ni,ni->n", d_plane, d_plane)
-    return angle, rate
+def _dot3(a, b) -> float:
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 
 def _triple(a, b, c) -> float:
@@ -128,6 +123,12 @@ class SpinUpController:
             scene.assemble()
         self.hub_probe = self._probe(scene.hub)
         self.payload_probes = [self._probe(name) for name in scene.payloads]
+        probes = [self.hub_probe, *self.payload_probes]
+        # Bodies at their nodes' centres (every elastic model): one gather of their coordinates per instant.
+        self._at_node_centres = not any(probe[4].any() for probe in probes)
+        self._index = np.concatenate([probe[0] for probe in probes])
+        self._reference = np.concatenate([probe[1] for probe in probes])
+        self._axes = tuple(tuple(float(x) for x in axis) for axis in (reference.P, reference.Q, reference.normal))
         self.reset()
 
     def reset(self) -> None:
@@ -159,14 +160,21 @@ class SpinUpController:
         self._control(mbs, t, period if period > 0 else max(t_end_of_step - t, 1e-12))
 
     def _measure(self, mbs):
-        """(d, ḋ) from the hub to each payload, from the raw coordinates (cheaper than node outputs)."""
+        """(d, ḋ) from the hub to each payload as float triples, from the raw coordinates: node outputs,
+        or numpy arithmetic on 3-vectors, cost several times more per control instant."""
         data = mbs.systemData
         q, q_t = data.GetODE2Coordinates(), data.GetODE2Coordinates_t()
-        hub_r, hub_v = self._point(self.hub_probe, q, q_t)
-        lines = []
-        for probe in self.payload_probes:
-            r, v = self._point(probe, q, q_t)
-            lines.append((r - hub_r, v - hub_v))
+        if self._at_node_centres:
+            r = (self._reference + q.take(self._index)).tolist()
+            v = q_t.take(self._index).tolist()
+            points = [(r[k:k + 3], v[k:k + 3]) for k in range(0, len(r), 3)]
+        else:
+            points = [tuple(x.tolist() for x in self._point(probe, q, q_t))
+                      for probe in (self.hub_probe, *self.payload_probes)]
+        (hub_r, hub_v), lines = points[0], []
+        for r, v in points[1:]:
+            lines.append(((r[0] - hub_r[0], r[1] - hub_r[1], r[2] - hub_r[2]),
+                          (v[0] - hub_v[0], v[1] - hub_v[1], v[2] - hub_v[2])))
         return lines
 
     def _probe(self, body_name: str):
@@ -188,12 +196,14 @@ class SpinUpController:
 
     def _control(self, mbs, t: float, dt: float) -> None:
         ref = self.reference
+        P, Q, n = self._axes
         lines = self._measure(mbs)
         d, d_dot = lines[0]
-        d_plane = d - (d @ ref.normal) * ref.normal
-        d_plane_dot = d_dot - (d_dot @ ref.normal) * ref.normal
-        psi_in = math.atan2(d_plane @ ref.Q, d_plane @ ref.P)
-        rate = _triple(d_plane, d_plane_dot, ref.normal) / float(d_plane @ d_plane)
+        d_n, d_dot_n = _dot3(d, n), _dot3(d_dot, n)
+        d_plane = (d[0] - d_n * n[0], d[1] - d_n * n[1], d[2] - d_n * n[2])
+        d_plane_dot = (d_dot[0] - d_dot_n * n[0], d_dot[1] - d_dot_n * n[1], d_dot[2] - d_dot_n * n[2])
+        psi_in = math.atan2(_dot3(d_plane, Q), _dot3(d_plane, P))
+        rate = _triple(d_plane, d_plane_dot, n) / _dot3(d_plane, d_plane)
         # Continuous e: the wrapped error moves by far less than π between control instants.
         e = self.e_prev + math.remainder(ref.psi_ref(t) - psi_in - self.e_prev, 2.0 * math.pi)
         self.e_prev = e
@@ -201,7 +211,7 @@ class SpinUpController:
         # Radial velocity of the payloads relative to the rigidly spinning frame (in which they sit at a
         # fixed distance from the hub): d|d|/dt. Not minus the reel rate: the reel's own motion would
         # then feed back positively into the skyhook term.
-        xi_dot = sum(float(dd @ dv) / math.sqrt(float(dd @ dd)) for dd, dv in lines) / len(lines)
+        xi_dot = sum(_dot3(dd, dv) / math.sqrt(_dot3(dd, dd)) for dd, dv in lines) / len(lines)
         self.law.smc.dt = dt                     # V̇ differences s over the actual hold interval
         u, info = self.law(e, ec, xi_dot)
         dL_target = min(max(u, -self.dL_max), self.dL_max)
@@ -211,9 +221,15 @@ class SpinUpController:
         self.L_hold, self.rate_hold, self.t_hold = L_now, rate_cmd, t
         self.scene.set_length_command(L_now, rate_cmd, t)
         log = self.log
-        for key, value in (("t", t), ("e", e), ("ec", ec), ("u_ctrl", dL_target), ("s", info["s"]),
-                           ("V", info["V"]), ("V_dot", info["V_dot"]), ("L_cmd", L_now), ("reel_rate", rate_cmd)):
-            log[key].append(value)
+        log["t"].append(t)
+        log["e"].append(e)
+        log["ec"].append(ec)
+        log["u_ctrl"].append(dL_target)
+        log["s"].append(info["s"])
+        log["V"].append(info["V"])
+        log["V_dot"].append(info["V_dot"])
+        log["L_cmd"].append(L_now)
+        log["reel_rate"].append(rate_cmd)
 
     def observable(self, states) -> dict:
         """Controller signals on the results grid: the values of the last control instant (ZOH).
