@@ -15,6 +15,8 @@ whole set is then reduced to a few points with the same force and torque to roun
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..discretisation import lump_subspan
@@ -22,11 +24,17 @@ from ..gravity import cylinder_inertia
 from ..parameters import Parameters, subspan_positions
 from ..scene import BodyRecord, Scene, TetherPoint
 from .axial_gravity import reduce_axial_set
+from .tether import RK44_STABILITY, STEP_FRACTION
 from .common import (add_motor, add_rigid_node, combine_parts, initial_frame, new_scene, point_part,
                      rigid_part)
 
 X = np.array([1.0, 0.0, 0.0])
 Z = np.array([0.0, 0.0, 1.0])
+
+# RK44 at ≈ 10 s (T/800, set by accuracy: these models have no elastic modes): Kepler error 8 cm over
+# Tn = 4.01; ψ changes 3e-7 rad at Tn = 4.01 and 0.5 rad over a Tn = 400.01 spin-up when halved
+# (BENCHMARKS.md, where RK67 at T/400 is measured too and why it is not used).
+RIGID_MAX_STEP_S = 10.0
 
 # A line of point masses has no inertia about the line; the rigid body needs a regular mass matrix.
 # Nothing ever torques that axis (every mass is on it, and I_y = I_z), so this value has no effect.
@@ -136,8 +144,10 @@ def _build_rigid(model, p: Parameters, *, motor_mass, cylinders, tube, motor, to
         if stator_mode:
             scene.bodies.append(BodyRecord("stator", "stator", np.zeros(3), np.eye(3), scene.node("stator").mass_kg,
                                            "cylinder", r_M, 0.5 * p.motor.length_m, Z.copy()))
-    # RK44 at ≈ 10 s (T/800): Kepler error 8 cm over Tn = 4.01; ψ changes 3e-7 rad when halved.
-    scene.default_max_step_s = 10.0
+    scene.default_max_step_s = RIGID_MAX_STEP_S
+    if stator_mode:   # the penalty bearing is the models' one oscillator: keep it at ≤ 0.8 of RK44's limit
+        omega_bearing = 2.0 * math.pi * p.motor.bearing_frequency_Hz
+        scene.default_max_step_s = min(RIGID_MAX_STEP_S, STEP_FRACTION * RK44_STABILITY / omega_bearing)
     return scene
 
 
