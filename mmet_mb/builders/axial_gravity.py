@@ -114,6 +114,9 @@ def reduce_axial_set(positions, masses, r_min_m: float, axis_tol_m: float = 1e-9
         nodes, node_weights = xs, weights
     else:
         nodes, node_weights = gauss_nodes(xs, weights, n)
+        # A node at the CoM to round-off (a symmetric measure's middle node, ≈ 3e-12 m) is put exactly there:
+        # common.py then reads it through a node marker, without the marker's rotation part.
+        nodes = np.where(np.abs(nodes) <= axis_tol_m, 0.0, nodes)
     if len(nodes) + len(out_masses) >= len(masses):
         return positions, masses
     for xi, w in zip(nodes, node_weights):
