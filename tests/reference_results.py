@@ -16,7 +16,9 @@ History (newest last):
   rigid models unchanged.
 - 2026-12-15: the rigid models' reduced gravity set (issue 15, builders/axial_gravity.py): cylindrical_mmet
   and rigid_mmet moved by round-off (≤ 1.7e-14 relative); the release run's facility Δv, zero by physics,
-  from 1.6e-12 to 4.5e-13 m/s.
+  from 1.6e-12 to 2.8e-12 m/s. Regenerated on top of the flexible change above, with the control instant's
+  arithmetic on Python floats (control/loop.py): discrete_flexible+fsmc moved by round-off amplified over
+  Tn = 1.01 (u_ctrl 2.5e-11, W_reel 4.2e-11, axial ≤ 2.5e-10, E_dissipated 2.0e-8 relative).
 """
 
 from __future__ import annotations
