@@ -42,10 +42,13 @@ def plane_angle_and_rate(d, d_dot, P, Q, normal):
     docs/model.md: the observables and the tracking reference both read it here.
     """
     d, d_dot = np.atleast_2d(d), np.atleast_2d(d_dot)
-    d_plane = d - (d @ normal)[:, None] * normal
-    d_plane_dot = d_dot - (d_dot @ normal)[:, None] * normal
-    angle = np.arctan2(d_plane @ Q, d_plane @ P)
-    rate = (cross(d_plane, d_plane_dot) @ normal) / dot(d_plane, d_plane)
+    # Row-wise einsum against the broadcast axes, not d @ normal: the same bits as the samples stored in
+    # checkpoints written before this function existed, so resuming them stays bit-identical.
+    P, Q, normal = (np.broadcast_to(axis, d.shape) for axis in (P, Q, normal))
+    d_plane = d - dot(d, normal)[:, None] * normal
+    d_plane_dot = d_dot - dot(d_dot, normal)[:, None] * normal
+    angle = np.arctan2(dot(d_plane, Q), dot(d_plane, P))
+    rate = dot(cross(d_plane, d_plane_dot), normal) / dot(d_plane, d_plane)
     return angle, rate
 
 
@@ -86,7 +89,9 @@ class States:
 
     def point_velocity(self, node_name: str, local) -> np.ndarray:
         arm = self.rotation[node_name] @ np.asarray(local, float)
-        return self.velocity[node_name] + cross(self.omega_global(node_name), arm)
+        # np.cross, not cross(): its output's memory layout is what later row sums were evaluated on when
+        # the checkpoints in tests/data were written, and a different layout changes their last bits.
+        return self.velocity[node_name] + np.cross(self.omega_global(node_name), arm)
 
     def body_position(self, body_name: str) -> np.ndarray:
         b = self.scene.body(body_name)
@@ -103,7 +108,7 @@ class States:
 
 def _angle_between(u, v, axis):
     """Signed angle from u to v about axis (all (n, 3))."""
-    return np.arctan2(dot(cross(u, v), axis), dot(u, v))
+    return np.arctan2(dot(np.cross(u, v), axis), dot(u, v))     # np.cross: see States.point_velocity
 
 
 def _unit(v):
@@ -188,7 +193,8 @@ def _points(states: States, fixed) -> np.ndarray:
         by_node.setdefault(node_name, []).append(k)
     for node_name, ks in by_node.items():
         local = np.array([fixed[k][1] for k in ks], float)
-        out[:, ks] = states.position[node_name][:, None, :] + np.einsum("nij,kj->nki", states.rotation[node_name], local)
+        # R @ local.T: the same products as per-point R @ local (checkpointed poses resume bit-identically)
+        out[:, ks] = states.position[node_name][:, None, :] + np.swapaxes(states.rotation[node_name] @ local.T, 1, 2)
     return out
 
 
