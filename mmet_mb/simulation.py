@@ -3,20 +3,16 @@
 Solver: explicit Runge–Kutta RK44 at a fixed step (Exudyn ``DynamicSolverType.RK44``) for every model,
 with the scene's ``solver_options`` on top (e.g. the linear solver). It is 4th order on the orbit
 (4 orbits at h = 5 s: 3 mm) and, below its stability step (≈ 2.8/ω_max), conserves energy to round-off
-over the tether's elastic modes. The step is the largest that is ≤ the model's (or the user's) maximum step and
-divides the output sample interval exactly, so samples fall on steps and no interpolation is needed.
+over the tether's elastic modes. The step is the largest that is ≤ the model's (or the user's) maximum
+step and divides the output sample interval exactly, so samples fall on steps and no interpolation is
+needed.
 
-Step choice (automatic; ``solver.max_step_s`` or ``max_step_s=`` only lower it):
-
-* elastic models: 0.8 × RK44's stability limit 2.8/ω_max over the scene's highest mode, a 20 % margin
-  (builders/tether/modes.py);
-* rigid models: accuracy, not stability (no elastic modes): T/800 ≈ 10 s, where halving the step moves
-  ψ by 3e-7 rad at Tn = 4.01 and by 0.5 rad over a 400-orbit spin-up; in stator mode the penalty
-  bearing, their one oscillator, is kept at the same 0.8 of the limit.
-
-Exudyn's RK67 was measured for the rigid models at T/400 (BENCHMARKS.md) and is not used: 10 % cheaper
-and 170× more accurate at Tn = 4.01, but twice as wrong in ψ over a 400-orbit spin-up once ψ̇·h passes
-1.3 rad, and it amplifies every undamped oscillation (2.3e-6 per step at ω·h = 0.5), which RK44 damps.
+Step choice (automatic; ``solver.max_step_s`` or ``max_step_s=`` only lower it): elastic models 0.8 of
+RK44's stability limit 2.8/ω_max over the highest mode (builders/tether/modes.py); rigid models by
+accuracy, T/800 ≈ 10 s (halving it moves ψ by 3e-7 rad at Tn = 4.01, 0.5 rad over a 400-orbit spin-up),
+their stator-mode bearing at the same 0.8 of the limit. RK67 (measured, BENCHMARKS.md) is not used: at
+T/400 it is 10 % cheaper and far more accurate over a few orbits, but worse than RK44 once ψ̇·h passes
+1.3 rad, and it amplifies undamped oscillations (2.3e-6 per step at ω·h = 0.5) where RK44 damps them.
 
 Integration runs in chunks (``solver.chunks_per_orbit``) of whole samples: between chunks the run
 checks for divergence, updates the progress bar, streams to ``on_chunk`` and can stop cleanly. Inside a
