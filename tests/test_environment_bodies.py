@@ -114,7 +114,7 @@ def test_rigid_tether_drag_against_the_line_integral():
     np.testing.assert_allclose(total, expected, rtol=0.01)
 
 
-@pytest.mark.parametrize("model", ["rigid_mmet", "discrete_flexible"])
+@pytest.mark.parametrize("model", ["rigid_mmet", "discrete_flexible", "discrete_axial"])
 def test_mmet_audit_closes_with_j2_and_drag(model):
     """J2 and drag on every mass and piece, 0.3 orbits on an inclined orbit: the audit E_kin + E_grav +
     E_grav_J2 (+ E_elastic + E_dissipated) − W_motor − W_drag stays constant to 1e-9 of E_kin (the rigid
@@ -156,3 +156,23 @@ def test_cut_tether_points_are_dragged_in_free_flight():
     rho = table_density(np.linalg.norm(r) - p.orbit.earth_radius_m)
     expected = -0.5 * rho * p.environment.drag_coefficient * area * np.linalg.norm(wind) * wind
     np.testing.assert_allclose(force, expected, rtol=1e-12)
+
+
+def test_point_node_segment_halves_follow_the_chord():
+    """discrete_axial's mass points are point nodes: their segment halves take the chord to the segment's
+    other end (pieces.py). At t = 0 the tether is the same straight line as discrete_flexible's, whose
+    halves use the node frames: the drag power of the two models agrees within 1e-5 (measured 3.7e-7, the
+    chord running from the rotor's and payloads' centres instead of their tether points)."""
+    from mmet_mb.simulation import initial_results
+    power = {}
+    for model in ("discrete_axial", "discrete_flexible"):
+        p = Parameters()
+        p.environment.drag = True
+        p.orbit.inclination_rad = 0.7
+        p.initial.psi_rad = 0.6
+        scene = build(model, p)
+        power[model] = float(initial_results(scene)["P_drag"].values[0])
+        if model == "discrete_axial":
+            assert scene.results_attrs["drag_chord_halves"] == 20       # 10 mass points, two halves each
+    print(f"P_drag at t = 0: {power}")
+    assert power["discrete_axial"] == pytest.approx(power["discrete_flexible"], rel=1e-5)

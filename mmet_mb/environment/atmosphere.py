@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from .ops import NUMPY
 
 # (base altitude h0 km, nominal density ρ0 kg/m³, scale height H km), Vallado (2013) Table 8-4.
@@ -41,6 +43,10 @@ def density_at_radius(radius_m, earth_radius_m: float, ops=NUMPY):
     band after the comparisons with the bands above it and one exponential is evaluated.
     """
     altitude = radius_m - earth_radius_m
+    if ops is NUMPY:
+        # the same band and the same arithmetic, picked by a sorted search instead of 27 where's
+        k = np.clip(np.searchsorted(_BASE_RADII_M + earth_radius_m, radius_m, side="right") - 1, 0, None)
+        return np.exp(_C[k] - altitude * _INVERSE_SCALE[k])
     c, inverse_scale = _band_constants(0)
     density = ops.exp(c - altitude * inverse_scale)
     for k in range(1, len(VALLADO_TABLE_8_4)):
@@ -55,5 +61,8 @@ def _band_constants(k: int) -> tuple[float, float]:
     base_km, density, height_km = VALLADO_TABLE_8_4[k]
     return math.log(density) + base_km / height_km, 1.0 / (1e3 * height_km)
 
+
+_BASE_RADII_M = np.array([1e3 * row[0] for row in VALLADO_TABLE_8_4])
+_C, _INVERSE_SCALE = (np.array(column) for column in zip(*(_band_constants(k) for k in range(len(VALLADO_TABLE_8_4)))))
 
 __all__ = ["VALLADO_TABLE_8_4", "exponential_density", "density_at_radius"]

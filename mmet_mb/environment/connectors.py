@@ -14,6 +14,10 @@ the force from the state it sees; as an Exudyn *symbolic* user function it runs 
   as the force R f at the node and the body-frame torque τ. So every body-fixed direction and lever is a
   constant and the only trigonometry is the Earth's pole in the body frame, Rᵀẑ = (sin b, −sin a cos b,
   cos a cos b), the third column of R_x(a) R_y(b) R_z(c).
+* :func:`add_nodes_force` — one ``ObjectGenericODE2`` over several nodes with a Python force user
+  function: it sees their ECI positions and velocities (reference + coordinates) and applies forces at
+  their centres (forces that depend on more than one node, such as drag along a chord between two).
+  ``force_law(offsets, size)`` builds the function once, with the nodes' coordinate offsets.
 """
 
 from __future__ import annotations
@@ -22,7 +26,8 @@ import numpy as np
 from exudyn.advancedUtilities import CreateSymbolicUserFunction
 from exudyn.itemInterface import (
     MarkerBodyPosition, MarkerBodyRigid, ObjectConnectorCartesianSpringDamper, ObjectConnectorRigidBodySpringDamper,
-    ObjectGround, VObjectConnectorCartesianSpringDamper, VObjectConnectorRigidBodySpringDamper,
+    ObjectGenericODE2, ObjectGround, VObjectConnectorCartesianSpringDamper, VObjectConnectorRigidBodySpringDamper,
+    VObjectGenericODE2,
 )
 
 from .ops import _esym
@@ -86,4 +91,30 @@ def add_body_frame_force(scene, body: int, force_law, keep: list) -> int:
     return item
 
 
-__all__ = ["add_position_force", "add_body_frame_force", "distance_from_centre"]
+def add_nodes_force(scene, node_names: list[str], force_law, keep: list) -> int:
+    """An ``ObjectGenericODE2`` over ``node_names`` with a Python (numpy) force user function:
+    ``force_law(q, q_t)`` gets the nodes' coordinates with their reference values added (ECI positions
+    and velocities of node k at ``offsets[k]`` … + 3, m and m/s) and returns the generalized force
+    vector (forces at the nodes' centres, N; a rigid node's rotation entries 0). Returns (item, offsets).
+    Python, not symbolic: a symbolic ObjectGenericODE2 force crashed Exudyn 1.13.6 in these scenes
+    (named q vectors), so this is for the few forces that need several nodes' states."""
+    mbs = scene.mbs
+    nodes = [scene.node(name) for name in node_names]
+    offsets, total = [], 0
+    for node in nodes:
+        offsets.append(total)
+        total += 6 if node.kind == "rigid" else 3
+    reference = np.zeros(total)
+    for node, k in zip(nodes, offsets):
+        reference[k:k + 3] = np.asarray(mbs.GetNode(node.node)["referenceCoordinates"], float)[:3]
+    law = force_law(offsets, total)
+
+    def generalized_force(mbs_, t, item_number, q, q_t):
+        return law(np.asarray(q) + reference, np.asarray(q_t))
+    item = mbs.AddObject(ObjectGenericODE2(nodeNumbers=[node.node for node in nodes], massMatrix=np.zeros((total, total)),
+                                           forceUserFunction=generalized_force, visualization=VObjectGenericODE2(show=False)))
+    keep.append(generalized_force)
+    return item
+
+
+__all__ = ["add_position_force", "add_body_frame_force", "add_nodes_force", "distance_from_centre"]

@@ -101,6 +101,19 @@ def crossflow_drag_terms(wind, direction, drag_coefficient: float, diameter_m: f
     return [(-0.5 * drag_coefficient * diameter_m * length_m * norm(times(across, wind), ops), across)]
 
 
+def crossflow_drag_along_chord(wind, chord, drag_coefficient: float, diameter_m: float, length_m: float,
+                               ops=NUMPY):
+    """Cross-flow drag per unit density on a tether piece along a *varying* direction, the chord c
+    (components; need not be unit): the law of :func:`crossflow_drag_terms` with
+    v_n = v_rel − (v_rel·c) c/|c|² and |v_n|² = |v_rel|² − (v_rel·c)²/|c|², as an ``ops`` vector."""
+    along = wind[0] * chord[0] + wind[1] * chord[1] + wind[2] * chord[2]
+    chord2 = ops.square(chord[0]) + ops.square(chord[1]) + ops.square(chord[2])
+    speed2 = ops.square(wind[0]) + ops.square(wind[1]) + ops.square(wind[2])
+    normal_speed = ops.sqrt(ops.abs(speed2 - ops.square(along) / chord2))
+    return (-0.5 * drag_coefficient * diameter_m * length_m * normal_speed) * (
+        ops.vector(wind) - (along / chord2) * ops.vector(chord))
+
+
 def force_from_terms(terms, wind, ops=NUMPY, lift=None):
     """Σ s · (lift B) v_rel as an ``ops`` vector: the force per unit density (lift None) or a constant map
     of it, e.g. the 6×3 [I; ρ̃] that gives force and moment about a point at once."""
@@ -113,4 +126,4 @@ def force_from_terms(terms, wind, ops=NUMPY, lift=None):
 
 
 __all__ = ["relative_wind", "mean_cylinder_area_m2", "times", "norm", "point_drag_terms", "cylinder_drag_terms",
-           "crossflow_drag_terms", "force_from_terms"]
+           "crossflow_drag_terms", "crossflow_drag_along_chord", "force_from_terms"]

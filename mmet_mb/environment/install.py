@@ -25,9 +25,9 @@ import math
 import numpy as np
 
 from .atmosphere import density_at_radius, exponential_density
-from .connectors import add_body_frame_force, add_position_force, distance_from_centre
-from .drag import (crossflow_drag_terms, cylinder_drag_terms, force_from_terms, norm, point_drag_terms,
-                   relative_wind, times)
+from .connectors import add_body_frame_force, add_nodes_force, add_position_force, distance_from_centre
+from .drag import (crossflow_drag_along_chord, crossflow_drag_terms, cylinder_drag_terms, force_from_terms, norm,
+                   point_drag_terms, relative_wind, times)
 from .j2 import gravity_with_j2_acceleration, j2_acceleration, j2_potential_energy
 from .ops import NUMPY, SYMBOLIC
 from .pieces import DragPiece, drag_pieces, j2_points
@@ -44,13 +44,14 @@ def piece_kinematics(piece: DragPiece, r, v, omega):
             tuple(v[k] if isinstance(arm_velocity[k], float) else v[k] + arm_velocity[k] for k in range(3)))
 
 
-def piece_drag_force(piece: DragPiece, r, v, omega, pole, p, ops=NUMPY, lift=None, distance=None):
+def piece_drag_force(piece: DragPiece, r, v, omega, pole, p, ops=NUMPY, lift=None, distance=None, others=None):
     """Drag on one piece in its node's frame, N, as an ``ops`` vector (or ``lift`` times it, see
     drag.force_from_terms): r, v, ω the node's position, velocity and angular velocity and ``pole`` the
     Earth's pole, all in the node's frame, where the piece's directions are constants (``pole`` None: ECI,
     for a point node, whose pieces sit at its centre). The parts are summed per unit density and
     multiplied by ρ once. ``distance(ρ)``: |r + ρ| where the connector has a cheaper expression for it
-    (connectors.distance_from_centre).
+    (connectors.distance_from_centre). ``others``: node name → position components, for chord halves
+    (point nodes, ECI).
     """
     env = p.environment
     position, velocity = piece_kinematics(piece, r, v, omega)
@@ -63,8 +64,13 @@ def piece_drag_force(piece: DragPiece, r, v, omega, pole, p, ops=NUMPY, lift=Non
         terms += cylinder_drag_terms(wind, axis, cd, radius, length, ops)
     for diameter, length, direction in piece.tether_halves:
         terms += crossflow_drag_terms(wind, direction, cd, diameter, length, ops)
+    force = force_from_terms(terms, wind, ops, lift) if terms else None
+    for diameter, length, other in piece.chord_halves:
+        chord = tuple(others[other][k] - position[k] for k in range(3))
+        part = crossflow_drag_along_chord(wind, chord, cd, diameter, length, ops)
+        force = part if force is None else force + part
     radius = norm(position, ops) if distance is None else distance(piece.local_position)
-    return density_at_radius(radius, p.orbit.earth_radius_m, ops) * force_from_terms(terms, wind, ops, lift)
+    return density_at_radius(radius, p.orbit.earth_radius_m, ops) * force
 
 
 def _skew(u: np.ndarray) -> np.ndarray:
@@ -126,13 +132,16 @@ def install_environment(scene) -> None:
                 add_position_force(scene, node.body, position, force, keep)
     if env.drag:
         from ..simulation import current_states
-        pieces, left_out = drag_pieces(scene, current_states(scene, 0.0))
+        pieces = drag_pieces(scene, current_states(scene, 0.0))
         record["drag_pieces"] = pieces
-        scene.results_attrs["drag_tether_halves_left_out"] = left_out
+        chord_pieces = [piece for piece in pieces if piece.chord_halves]
+        scene.results_attrs["drag_chord_halves"] = sum(len(piece.chord_halves) for piece in chord_pieces)
         for node in scene.nodes:
-            mine = [piece for piece in pieces if piece.node_name == node.name]
+            mine = [piece for piece in pieces if piece.node_name == node.name and not piece.chord_halves]
             if mine:
                 _add_node_drag(scene, node, mine, keep)
+        if chord_pieces:
+            _add_chord_drag(scene, chord_pieces, keep)
     scene.environment = record
     scene.extra_observables.append(environment_observables)
 
@@ -152,12 +161,51 @@ def _add_node_drag(scene, node, pieces: list[DragPiece], keep: list) -> None:
         add_body_frame_force(scene, node.body, law, keep)
         return
     for piece in pieces:
-        if piece.needs_attitude or np.asarray(piece.local_position, float).any():
+        if piece.needs_attitude or piece.chord_halves or np.asarray(piece.local_position, float).any():
             raise ValueError(f"drag piece on point node {node.name!r} needs an attitude")   # pieces.py never makes one
 
         def law(r, v, piece=piece):
             return piece_drag_force(piece, r, v, None, None, p, SYMBOLIC, distance=lambda rho: distance_from_centre(r))
         add_position_force(scene, node.body, piece.local_position, law, keep)
+
+
+def _add_chord_drag(scene, pieces: list[DragPiece], keep: list) -> None:
+    """The point nodes whose pieces have chord halves: their drag in one ObjectGenericODE2 over them and
+    the chords' other ends (connectors.add_nodes_force), ECI: piece_drag_force's formulas, evaluated for
+    all these pieces at once with numpy arrays (a Python user function: one call per stage)."""
+    p = scene.params
+    env = p.environment
+    names = list(dict.fromkeys([piece.node_name for piece in pieces]
+                               + [other for piece in pieces for *_, other in piece.chord_halves]))
+    if any(piece.cylinders or piece.tether_halves or piece.local_position.any() for piece in pieces):
+        raise ValueError("a chord-half piece is at a point node's centre only")     # pieces.py never makes one
+    own = [piece.node_name for piece in pieces]
+    halves = [(k, d, length, other) for k, piece in enumerate(pieces) for d, length, other in piece.chord_halves]
+    half_piece = np.array([k for k, *_ in halves])
+    diameter, length = np.array([d for _, d, _, _ in halves]), np.array([ell for _, _, ell, _ in halves])
+    area = np.array([piece.fixed_area_m2 for piece in pieces])
+
+    def build_law(offsets, size):
+        start = dict(zip(names, offsets))
+        rows = np.arange(3)[:, None]
+        own_index = rows + np.array([start[name] for name in own])                       # (3, pieces)
+        other_index = rows + np.array([start[other] for *_, other in halves])            # (3, halves)
+
+        def law(q, q_t):
+            r, v = q[own_index], q_t[own_index]
+            wind = np.stack(relative_wind(r, v, env.earth_rotation_rad_s))
+            chord = q[other_index] - r[:, half_piece]
+            parts = crossflow_drag_along_chord(wind[:, half_piece], chord, env.drag_coefficient, diameter, length)
+            force = np.zeros_like(r)
+            np.add.at(force.T, half_piece, parts.T)
+            if area.any():
+                force += force_from_terms(point_drag_terms(wind, env.drag_coefficient, area), wind)
+            force *= density_at_radius(norm(r), p.orbit.earth_radius_m)
+            out = np.zeros(size)
+            out[own_index] = force
+            return out
+        return law
+    add_nodes_force(scene, names, build_law, keep)
 
 
 def environment_observables(states) -> dict[str, np.ndarray]:
@@ -182,7 +230,8 @@ def environment_observables(states) -> dict[str, np.ndarray]:
             # the node's state in its own frame, (3, n), where the solver's connector evaluates the force
             r, v = np.einsum("nji,nj->in", R, states.position[name]), np.einsum("nji,nj->in", R, states.velocity[name])
             omega, pole = states.omega_local[name].T, R[:, 2, :].T
-            force = piece_drag_force(piece, r, v, omega, pole, p)
+            others = {other: states.position[other].T for *_, other in piece.chord_halves}   # point nodes: ECI
+            force = piece_drag_force(piece, r, v, omega, pole, p, others=others)
             velocity = np.stack(piece_kinematics(piece, r, v, omega)[1])
             power += np.sum(force * velocity, axis=0)            # frame-independent: F·v of the piece's point
             largest = np.maximum(largest, np.sqrt(np.sum(force * force, axis=0)))

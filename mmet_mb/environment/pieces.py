@@ -17,8 +17,10 @@
     with the segment's direction taken fixed in that end's node frame (its direction at t = 0) and its
     length fixed at its length at t = 0. On a rigid model this is exact (both ends on one body); on the
     flexible models the end nodes' frames follow the tether line through the bending and alignment
-    springs, so the direction is the node's, not the chord's. Ends on point nodes (discrete_axial) have
-    no attitude: their segment halves are left out (reported in ``scene.results_attrs``).
+    springs, so the direction is the node's, not the chord's. An end on a point node (discrete_axial's
+    mass points) has no attitude: its half takes the chord from that node's centre to the other end's
+    node centre, evaluated as the run goes (a chord half; the ends' offsets from their node centres, 2 m
+    at the rotor and 1 m at a payload against 8 km segments, turn it by less than 3e-4 rad).
 """
 
 from __future__ import annotations
@@ -39,6 +41,7 @@ class DragPiece:
     fixed_area_m2: float = 0.0
     cylinders: list = field(default_factory=list)      # (radius_m, length_m, axis in node frame)
     tether_halves: list = field(default_factory=list)  # (diameter_m, length_m, direction in node frame)
+    chord_halves: list = field(default_factory=list)   # (diameter_m, length_m, other end's node name)
 
     def add_tether_half(self, diameter_m: float, length_m: float, direction) -> None:
         """Add half a segment; one parallel to a half already here (either sense: cross-flow drag is even in
@@ -81,8 +84,8 @@ def j2_points(node):
     return principal[keep], principal_masses[keep]
 
 
-def drag_pieces(scene, states0) -> tuple[list[DragPiece], int]:
-    """The scene's drag pieces and the number of tether halves left out (ends without an attitude).
+def drag_pieces(scene, states0) -> list[DragPiece]:
+    """The scene's drag pieces.
 
     ``states0``: the scene's initial :class:`~mmet_mb.observables.States` (one sample).
     """
@@ -112,7 +115,6 @@ def drag_pieces(scene, states0) -> tuple[list[DragPiece], int]:
         elif body.mass_kg > 0.0 and body.name in stand_ins:
             piece(node.name, body.local_position).fixed_area_m2 += mean_cylinder_area_m2(*stand_ins[body.name])
     diameter = 2.0 * p.tether.outer_radius_m
-    left_out = 0
     points = scene.tether_points
     for a, b in zip(points[:-1], points[1:]):
         if a.subspan != b.subspan:
@@ -122,10 +124,10 @@ def drag_pieces(scene, states0) -> tuple[list[DragPiece], int]:
         if length == 0.0:
             continue
         direction = (rb - ra) / length
-        for end in (a, b):
+        for end, other in ((a, b), (b, a)):
             node = scene.node(end.node_name)
             if node.kind != "rigid":
-                left_out += 1
+                piece(node.name, end.local_position).chord_halves.append((diameter, 0.5 * length, other.node_name))
                 continue
             local_direction = states0.rotation[node.name][0].T @ direction
             # round-off components (1e-17 for a chain point aligned with the tether) would fill the
@@ -134,7 +136,7 @@ def drag_pieces(scene, states0) -> tuple[list[DragPiece], int]:
             local_direction = np.where(np.abs(local_direction) < 1e-12, 0.0, local_direction)
             local_direction /= np.linalg.norm(local_direction)
             piece(node.name, end.local_position).add_tether_half(diameter, 0.5 * length, local_direction)
-    return list(by_point.values()), left_out
+    return list(by_point.values())
 
 
 __all__ = ["DragPiece", "j2_points", "drag_pieces"]
