@@ -15,7 +15,7 @@ from .environment import install_environment
 from .errors import ParameterError
 from .parameters import Parameters
 from .scene import Scene
-from .validation import check_steps_per_orbit
+from .validation import check_step
 
 
 def build(model: str, params: Parameters | None = None, *, torque_function=None, length_command=None,
@@ -39,7 +39,7 @@ def build(model: str, params: Parameters | None = None, *, torque_function=None,
             raise ParameterError(f"model {model} has no elastic tether to break")
         kwargs["cuts"] = cuts
     scene = info.builder(params if params is not None else Parameters(), **kwargs)
-    check_steps_per_orbit(scene.params, scene.default_max_step_s, f"{model}'s default step")
+    check_step(scene.params, scene.default_max_step_s, f"{model}'s default step")
     install_control(scene)           # the tracking reference and, if asked, the controller
     install_environment(scene)       # J2 and drag; nothing when both are off
     return scene

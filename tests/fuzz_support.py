@@ -41,7 +41,7 @@ settings.load_profile(os.environ.get("MMET_FUZZ_PROFILE", "ci"))
 PROFILE = os.environ.get("MMET_FUZZ_PROFILE", "ci")
 # Per test (pytest-timeout): a hang fails the test instead of stalling CI.
 TEST_TIMEOUT_S = 900 if PROFILE == "ci" else 24 * 3600
-CASE_TIME_LIMIT_S = float(os.environ.get("MMET_FUZZ_CASE_LIMIT_S", "60"))   # CPU s per case; loaded machine
+CASE_TIME_LIMIT_S = float(os.environ.get("MMET_FUZZ_CASE_LIMIT_S", "150"))  # CPU s per case (a 1000-point build: 73 s)
 STEPS = 3                                                           # integration steps per case
 NUMPY_WARNING = re.compile(r"(overflow|invalid value|divide by zero|underflow) encountered")
 

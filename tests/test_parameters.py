@@ -122,11 +122,9 @@ def test_non_utf8_parameter_file_is_one_line_error(tmp_path):
 
 
 
-@pytest.mark.parametrize("mass_kg", ["1e300", "1e-30", "1e20"])
+@pytest.mark.parametrize("mass_kg", ["1e300", "1e-30", "1.1e20"])
 def test_payload_mass_that_degenerates_gravity_is_refused(mass_kg):
     """Issue 13: payload.mass_kg = 1e300 / 1e-30 were accepted, then Exudyn's gravity-connector message and
-    numpy overflow warnings. The allowed range is [1e-6 kg, 1e-9 M_E] (docs/model.md §2.6): with the
-    default Earth mass 5.975e24 kg the upper end is 5.975e15 kg."""
-    with pytest.raises(ParameterError, match=r"^payload.mass_kg .*(allowed range \[1e-06, 5.975e\+15\] kg|"
-                                             r"more than 1e-09 of the Earth's mass \(5.975e\+15 kg\))"):
+    numpy overflow warnings. The allowed range is [1e-6, 1e20] kg (docs/model.md §2.6)."""
+    with pytest.raises(ParameterError, match=r"^payload.mass_kg = .* kg is outside the allowed range \[1e-06, 1e\+20\] kg$"):
         set_parameter(Parameters(), "payload.mass_kg", mass_kg)

@@ -11,7 +11,7 @@ from mmet_mb.builders.tether.checks import MAX_STATIC_STRAIN, static_strain
 from mmet_mb.cli import main
 from mmet_mb.parameters import set_parameter
 from mmet_mb.simulation import plan_time_grid
-from mmet_mb.validation import MAX_STEPS_PER_ORBIT
+from mmet_mb.validation import MIN_STEP_S
 
 
 def _run_a_few_steps(model, p, steps=3):
@@ -104,20 +104,21 @@ def test_degenerate_payload_mass_on_the_command_line(capsys, tmp_path, mass):
     """Issue 13: payload.mass_kg = 1e300 / 1e-30 gave Exudyn's gravity-connector message and numpy overflow
     warnings; now one line with the allowed range (docs/model.md §2.6)."""
     err = _cli_error(capsys, tmp_path, "--model", "rigid_mmet", "--set", f"payload.mass_kg={mass}")
-    assert "payload.mass_kg" in err and "5.975e+15" in err
+    assert "payload.mass_kg" in err and "allowed range [1e-06, 1e+20] kg" in err
 
 
 def test_a_step_too_small_to_finish_is_refused():
-    """A user step or a model's fastest mode that needs > 1e7 steps per orbit is refused, naming it."""
+    """A user step or a model's fastest mode that gives a step below 1 ms is refused, naming it."""
     p = Parameters()
-    with pytest.raises(ParameterError, match=r"^solver.max_step_s = 1e-06 s gives 7.95e\+09 steps per orbit"):
+    with pytest.raises(ParameterError, match=r"^solver.max_step_s = 1e-06 s is outside the allowed range \[0.001, inf\) s "
+                                             r"\(7.95e\+09 steps per orbit\)"):
         p.solver.max_step_s = 1e-6
         build("rigid_mmet", p)
     p = Parameters()
-    p.payload.mass_kg = 1e-5      # axial mode sqrt(k/m) = 3.6e3 rad/s: step 6e-4 s, 1.3e7 steps per orbit
+    p.payload.mass_kg = 1e-5      # axial mode sqrt(k/m) = 3.6e3 rad/s: step 0.8·2.8/ω = 6.1e-4 s
     with pytest.raises(ParameterError, match=r"set by the axial mode at 3.6\de\+03 rad/s \(tether.youngs_modulus_Pa"):
         build("massless_axial", p)
-    assert MAX_STEPS_PER_ORBIT == 1e7
+    assert MIN_STEP_S == 1e-3
 
 
 def test_bodies_larger_than_the_clearance_are_refused():

@@ -7,11 +7,11 @@
   x_j = x0_j + Σ_{i≤j} s_i and κ the spin-plus-tidal acceleration per metre, segment i carries
   T_i = κ Σ_{j≥i} m_j x_j and stretches s_i = T_i/k_i: the linear system (I − B) s = b with
   B = κ K⁻¹ U M L (U, L the triangular matrices of ones). A non-negative balance exists iff the spectral
-  radius of B is below 1; for one massless sub-span s = κ m x0/(k − κ m), so the strain limit reads
+  radius of B is below 1, i.e. iff the solution is positive (B ≥ 0, b > 0); for one massless sub-span s = κ m x0/(k − κ m), so the strain limit reads
   EA/L0 ≥ κ m (x0 + L0)/L0, about twice the threshold k = κ m where no balance exists.
 * **The step is one a run can take**: the default explicit step is set by the fastest mode
-  (:mod:`.modes`); more than :data:`mmet_mb.validation.MAX_STEPS_PER_ORBIT` steps per orbit is refused,
-  naming the mode and the parameters that set it.
+  (:mod:`.modes`); one shorter than :data:`mmet_mb.validation.MIN_STEP_S` is refused, naming the mode
+  and the parameters that set it.
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from ...errors import ParameterError
-from ...validation import check_steps_per_orbit
+from ...validation import check_step as check_step_length
 
 MAX_STATIC_STRAIN = 1.0     # a linear spring stretched beyond twice its length is no model of a tether
 
@@ -37,7 +37,7 @@ def check_mass_points(p, discrete: bool, model: str) -> None:
 
 def static_strain(kappa: float, masses, x0, k_segments, lengths) -> np.ndarray:
     """Strain s_i/ℓ_i of each segment at the static balance of the spin load (module docstring); inf where
-    no non-negative balance exists (spectral radius of B ≥ 1). ``x0`` are the bodies' distances from the
+    no balance exists (spectral radius of B ≥ 1). For κ > 0. ``x0`` are the bodies' distances from the
     hub with every segment unstretched, ``k_segments`` the segments' stiffnesses (N/m)."""
     masses, x0 = np.asarray(masses, float), np.asarray(x0, float)
     k, ell = np.asarray(k_segments, float), np.asarray(lengths, float)
@@ -48,11 +48,16 @@ def static_strain(kappa: float, masses, x0, k_segments, lengths) -> np.ndarray:
         b = kappa * upper @ (masses * x0) / k
         if not (np.isfinite(B).all() and np.isfinite(b).all()):
             return np.full(n, math.inf)
-        if np.max(np.abs(np.linalg.eigvals(B))) >= 1.0:
+        try:
+            stretch = np.linalg.solve(np.eye(n) - B, b)
+        except np.linalg.LinAlgError:           # I − B singular: ρ(B) = 1 exactly
             return np.full(n, math.inf)
-        stretch = np.linalg.solve(np.eye(n) - B, b)
         strain = stretch / ell
-    return np.where(np.isfinite(strain) & (stretch >= 0.0), strain, math.inf)
+    # B ≥ 0 and b > 0: a solution s > 0 means B s = s − b < s, so ρ(B) < 1 (Perron–Frobenius), and
+    # ρ(B) < 1 gives s = Σ B^k b > 0; so "no positive solution" is "no balance" (no eigenvalues needed).
+    if not (np.isfinite(strain).all() and (stretch > 0.0).all()):
+        return np.full(n, math.inf)
+    return strain
 
 
 def check_tether_holds(p, kappa: float, masses, x0, k_segments, lengths) -> None:
@@ -87,8 +92,8 @@ MODE_PARAMETERS = {
 
 
 def check_step(p, step_s: float, modes: dict[str, float]) -> None:
-    """The default step of an elastic model against the steps-per-orbit limit, naming its fastest mode."""
+    """The default step of an elastic model against the shortest allowed, naming its fastest mode."""
     fastest = max(modes, key=modes.get)
     source = (f"the {fastest} mode at {modes[fastest]:.3g} rad/s "
               f"({MODE_PARAMETERS.get(fastest, 'numerical, docs/model.md §7.3')})")
-    check_steps_per_orbit(p, step_s, source)
+    check_step_length(p, step_s, source)
