@@ -198,6 +198,8 @@ def test_viewer_shows_the_break_as_a_release_that_keeps_the_other_sub_span(broke
     assert np.isnan(tether[on_broken]).all() and np.isfinite(tether[~on_broken]).all()
     segments = drawable_segments(tether[tether_segment_pairs(geometry.tether_subspan)])
     assert np.isfinite(segments).all() and np.abs(segments).max() > 0.0
+    from viewer.readout import release_lines
+    assert release_lines(geometry.release, float(t), None)[0].startswith("**tether broke** at")
 
 
 def test_energy_books_balance_on_both_sides_of_a_break():

@@ -26,9 +26,10 @@ def _finite_or_none(value: float | None) -> float | None:
 def release_lines(release: Release, t: float, period_s: float | None) -> list[str]:
     """Read-out lines of a release run: the cut's time and, once past it, the new orbits."""
     when = f"t = {release.time_s:,.1f} s" + (f" (Tn = {release.time_s / period_s:.4f})" if period_s else "")
+    before, after = ("tether break", "tether broke") if release.one_subspan else ("release", "released")
     if t <= release.time_s:
-        return [f"**release** at {when}"]
-    lines = [f"**released** at {when}"]
+        return [f"**{before}** at {when}"]
+    lines = [f"**{after}** at {when}"]
     for orbit in release.orbits:
         el = orbit.elements
         colour = RELEASE_ORBIT_COLOUR_NAMES.get(orbit.body, "")
