@@ -3,7 +3,8 @@
 One job per module: :mod:`.j2` (acceleration and potential), :mod:`.atmosphere` (Vallado's exponential
 table), :mod:`.drag` (relative wind and the drag of cylinders, points and tether pieces), :mod:`.ops`
 (numpy or symbolic arithmetic), :mod:`.connectors` (the Exudyn items), :mod:`.pieces` (where the forces
-act on a scene), :mod:`.install` (putting it on a scene, and its observables). docs/model.md §9.
+act on a scene), :mod:`.install` (putting it on a scene, and its observables), :mod:`.mean_elements`
+(first-order J2 mean elements of a state, for the release summary). docs/model.md §9.
 """
 
 from .atmosphere import VALLADO_TABLE_8_4, exponential_density
