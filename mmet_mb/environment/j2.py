@@ -32,8 +32,9 @@ def j2_acceleration(r, mu: float, j2: float, radius_m: float, ops=NUMPY):
     """
     c = 1.5 * j2 * radius_m * radius_m
     z = r[2]
-    along_r = (-mu * c) * ops.pow(ops.norm(r), -5.0) * (1.0 - 5.0 * z * z * ops.pow(ops.norm(r), -2.0))
-    return along_r * r + ops.vector((0.0, 0.0, (-2.0 * mu * c) * z * ops.pow(ops.norm(r), -5.0)))
+    # the common factor once (scalar times vector): two powers of |r| in the tree, not three
+    return ((-mu * c) * ops.pow(ops.norm(r), -5.0)) * (
+        (1.0 - 5.0 * z * z * ops.pow(ops.norm(r), -2.0)) * r + ops.vector((0.0, 0.0, 2.0 * z)))
 
 
 def gravity_with_j2_acceleration(r, mu: float, j2: float, radius_m: float, ops=NUMPY):
