@@ -47,7 +47,7 @@ def cmd_models(args) -> int:
 
 
 def cmd_run(args) -> int:
-    from .interrupts import exit_code
+    from .interrupts import exit_code, stop_on_signals
     from .models import build
     from .outputs import RunOutputs
     from .simulation import Checkpoint, simulate
@@ -73,12 +73,14 @@ def cmd_run(args) -> int:
                                checkpoint=checkpoint, resume=str(checkpoint_path) if args.resume else None)
         except SimulationDiverged as err:
             if err.partial is not None and err.partial.ds.sizes.get("t", 0):
-                saved = outputs.save(err.partial, outputs.partial)
+                with stop_on_signals():                  # a signal waits for the file (the run is over)
+                    saved = outputs.save(err.partial, outputs.partial)
                 raise SimulationDiverged(f"{err} (samples up to the failure saved in {saved})") from None
             raise
-        outputs.save(results)
-        status = results.ds.attrs.get("status", "complete")
-        outputs.finish(status)
+        with stop_on_signals():                          # a signal waits for the file (the run is over)
+            outputs.save(results)
+            status = results.ds.attrs.get("status", "complete")
+            outputs.finish(status)
         if status == "interrupted":                      # one line: where the samples are, how to go on
             print(f"mmet-mb: {outputs.interrupted_line(results, args.argv)}", file=sys.stderr)
             return exit_code(results.ds.attrs.get("interrupted_by"))

@@ -240,10 +240,10 @@ def simulate(scene: Scene, orbits: float = 4.01, *, max_step_s: float | None = N
             if bar is not None:
                 bar.close()
             mbs.SetPreStepUserFunction(0)
-    if stop.requested and status == "complete":
-        by = stop.signal_name
-        status, reason = "interrupted", f"interrupted by {by} at t = {times[run.k0]:.6g} s"
-    results = _assemble_results(scene, grid, run, status, reason)
+        if stop.requested and status == "complete" and run.k0 < len(times) - 1:
+            by = stop.signal_name
+            status, reason = "interrupted", f"interrupted by {by} at t = {times[run.k0]:.6g} s"
+        results = _assemble_results(scene, grid, run, status, reason)   # a signal now is too late to stop it
     if by:
         results.ds.attrs["interrupted_by"] = by
     if status == "diverged":
