@@ -256,3 +256,15 @@ def test_a_blow_up_is_cut_before_absurd_values_are_stored():
     partial = err.value.partial
     assert len(partial.t) >= 1
     assert np.all(np.abs(partial["stress_max"].values) < p.tether.youngs_modulus_Pa)
+
+
+@pytest.mark.slow
+def test_kill_loop_five_moments(tmp_path):
+    """Issue 13, acceptance 'kill loop' (small): bench/kill_loop.py with 5 seeded moments (SIGINT, SIGTERM,
+    SIGKILL) of a checkpointed massless_axial run: every output readable, every --resume bit-identical to
+    the uninterrupted run, no stale file left. The 20-moment figures are in BENCHMARKS.md."""
+    script = Path(__file__).resolve().parent.parent / "bench" / "kill_loop.py"
+    proc = subprocess.run([sys.executable, str(script), "--moments", "5", "--seed", "5", "--folder",
+                           str(tmp_path / "loop")], capture_output=True, text=True, timeout=900)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "outputs readable: 5/5" in proc.stdout and "resumes identical (bit for bit): 5/5" in proc.stdout
