@@ -57,11 +57,14 @@ def _force_torque(positions, masses, r, R, mu):
 
 @pytest.mark.parametrize("model", RIGID)
 def test_reduced_set_keeps_mass_moments_force_and_torque(model, monkeypatch):
-    """Mass, first and second moments equal to 1e-12; force and torque at 200 random attitudes at the
-    Earth's surface, the closest a run gets. Force: 1e-14 relative (5e-16 measured). Torque: 1e-13 of the
-    gravity-gradient scale 3μ/r³·J_max (4e-14 measured; the module's estimate for moving the cylinders'
-    transverse moments to the CoM is (x_max/r)²·J_cylinders/J ≈ 6e-5 · 4e-10). Roll torque about the
-    tether axis, what drives γ: 1e-10 of its own scale 3μ/r³·|J_yy − J_zz| ≈ 8e-3 N m (3.5e-12
+    """Mass and first moments equal to 1e-12, and the traceless part of the second moments (all the
+    quadrupole torque depends on; the isotropic part is shifted by the smaller transverse moment);
+    force and torque at 200 random attitudes at the Earth's surface, the closest a run gets. Force:
+    1e-14 relative (5e-16 measured). Torque: 2e-13 of the gravity-gradient scale 3μ/r³·J_max (8.6e-14
+    measured; the module's estimates: moving the cylinders' transverse moments to the CoM,
+    (x_max/r)²·J_cylinders/J ≈ 8e-5 · 4e-10, and the shift's change of the axial fourth moment,
+    2·J_cylinders/J ≈ 1e-9 of the hexadecapole term, itself ≈ 8e-5 of the torque). Roll torque about the
+    tether axis, what drives γ: 1e-10 of its own scale 3μ/r³·|J_yy − J_zz| ≈ 8e-3 N m (1.2e-12
     measured; the full set's own double-precision round-off is 1e-9 of it)."""
     full, reduced = _sets(model, monkeypatch)
     P0, M0 = full.gravity_points_local, full.gravity_masses_kg
@@ -70,7 +73,8 @@ def test_reduced_set_keeps_mass_moments_force_and_torque(model, monkeypatch):
     assert M1.sum() == pytest.approx(M0.sum(), rel=1e-12)
     S0, S1 = np.einsum("k,ki,kj->ij", M0, P0, P0), np.einsum("k,ki,kj->ij", M1, P1, P1)
     assert np.abs(M1 @ P1 - M0 @ P0).max() <= 1e-12 * np.sqrt(M0.sum() * S0.max())
-    assert np.allclose(S1, S0, rtol=0.0, atol=1e-12 * S0.max())
+    traceless = [S - np.trace(S) / 3.0 * np.eye(3) for S in (S0, S1)]
+    assert np.allclose(traceless[1], traceless[0], rtol=0.0, atol=1e-12 * S0.max())
     p = Parameters()
     mu, r_min = p.orbit.mu, p.orbit.earth_radius_m
     J = full.inertia_local
@@ -84,12 +88,12 @@ def test_reduced_set_keeps_mass_moments_force_and_torque(model, monkeypatch):
         f0, t0 = _force_torque(P0, M0, r, R, mu)
         f1, t1 = _force_torque(P1, M1, r, R, mu)
         assert np.linalg.norm(f1 - f0) <= 1e-14 * np.linalg.norm(f0)
-        assert np.linalg.norm(t1 - t0) <= 1e-13 * torque_scale
+        assert np.linalg.norm(t1 - t0) <= 2e-13 * torque_scale
         assert abs(t1[0] - t0[0]) <= 1e-10 * roll_scale
 
 
-def test_rigid_mmet_carries_nine_gravity_connectors_instead_of_34():
-    """The point of the reduction: two thirds of rigid_mmet's integration cost were its 34 connectors."""
+def test_rigid_mmet_carries_seven_gravity_connectors_instead_of_34():
+    """The point of the reduction: three quarters of rigid_mmet's integration cost were its 34 connectors."""
     mbs = build("rigid_mmet", Parameters()).mbs
     kinds = [mbs.GetObject(i)["objectType"] for i in range(mbs.systemData.NumberOfObjects())]
-    assert kinds.count("ConnectorGravity") == 9
+    assert kinds.count("ConnectorGravity") == 7

@@ -1,7 +1,7 @@
 """Fewer gravity points for a rigid body whose mass lies along one axis (the rigid models' tether body).
 
 The rigid models' single body carries one gravity point per mass point (payloads, hub, tube points) plus
-seven per cylinder: 34 native gravity connectors for ``rigid_mmet``, two thirds of its integration cost.
+seven per cylinder: 34 native gravity connectors for ``rigid_mmet``, three quarters of its integration cost.
 This module replaces that set by a smaller one that gives the same gravity force and torque to round-off:
 
 * **Along the axis** (body x): the masses projected on the axis form a discrete measure. Its n-point
@@ -11,17 +11,21 @@ This module replaces that set by a smaller one that gives the same gravity force
   ≥ 2n: relative to the gravity-gradient torque at most ≈ 2n·(x_max/r)^(2n−2). n is the smallest with
   that bound below :data:`ROUND_OFF` at the Earth's surface (r ≥ earth radius: a run stops below it),
   so no parameter set can make the reduction visible; n = 5 for the default 50 km tether.
-* **Off the axis** (the cylinders' transverse second moments, Σ m (y, z)(y, z)ᵀ, kg m²): two pairs of
-  points in the body's y–z plane through the centre of mass, along that 2×2 tensor's principal
-  directions, reproduce it. Moving the cylinders'
+* **Off the axis** (the cylinders' transverse second moments, Σ m (y, z)(y, z)ᵀ, kg m²): the
+  gravity-gradient torque depends only on the traceless part of the second moments, so the smaller
+  principal value of that 2×2 tensor is taken off all three axes (off the axial one by shrinking the
+  axis measure by sqrt(1 − shift/S_xx)) and one pair of points in the y–z plane through the centre of
+  mass carries the rest. The shift changes the force at relative order shift/(M r²) ≈ 1e-14 and the
+  axial fourth moment by 2·shift/S_xx ≈ 1e-9 (of a term ≈ 8e-5 of the torque). Moving the cylinders'
   transverse moments from their own centres (up to ±x_max) to the centre of mass changes their share
   of the torque by ≈ (x_max/r)² ≈ 8e-5; their share is itself ≈ I_cylinders/I_body ≈ 1e-10 of the
   torque for the default geometry, so the change is ≈ 3e-14 of the torque at the Earth's surface
   (tests/test_axial_gravity.py measures 4e-14). The roll torque about the axis is exact: an axisymmetric payload cylinder has none
   wherever it sits, and the motor cylinder sits at the centre of mass.
 
-The reduced set keeps the body's mass, centre of mass and full inertia tensor exactly (the property the
+The reduced set keeps the body's mass, centre of mass and the traceless part of its inertia (what the
 original set was built for) and is used for the forces and for E_grav alike, so the energy audit closes.
+rigid_mmet: 34 points → 7 (5 on the axis, one pair off it).
 """
 
 from __future__ import annotations
@@ -100,15 +104,19 @@ def reduce_axial_set(positions, masses, r_min_m: float, axis_tol_m: float = 1e-9
         weights[centre[0]] -= lent
         tensor = np.einsum("k,ki,kj->ij", m_off, t_off, t_off)
         values, vectors = np.linalg.eigh(tensor)
-        axes = [k for k in range(2) if values[k] > 1e-12 * values.max()]
-        # A pair at ±a along each principal direction of the tensor, mass m_pair/2 each: m_pair·a² = λ.
-        # Pairs, not a triangle: a set symmetric about the axis has no third moment, which would torque
-        # the body about the axis (roll) at (a/r) of the quadrupole's torque.
-        for k in axes:
-            arm = math.sqrt(values[k] * len(axes) / lent)
+        # The torque depends only on the traceless part of the second moments: take the smaller
+        # transverse one off all three (the axial one by shrinking the axis measure, below), so one
+        # pair at ±a along the larger direction carries the rest, mass lent/2 each: lent·a² = λ₁ − λ₀.
+        # A pair, not a triangle: a set symmetric about the axis has no third moment, which would
+        # torque the body about the axis (roll) at (a/r) of the quadrupole's torque.
+        shift = float(values[0])
+        if values[1] - shift > 0.0:
+            arm = math.sqrt((values[1] - shift) / lent)
             for sign in (1.0, -1.0):
-                out_positions.append(np.concatenate([[0.0], sign * arm * vectors[:, k]]))
-                out_masses.append(0.5 * lent / len(axes))
+                out_positions.append(np.concatenate([[0.0], sign * arm * vectors[:, 1]]))
+                out_masses.append(0.5 * lent)
+        axial = float(weights @ (xs * xs))
+        xs = xs * math.sqrt(1.0 - shift / axial)
     n = nodes_needed(float(np.max(np.abs(xs))), r_min_m, len(xs))
     if n >= len(xs):
         nodes, node_weights = xs, weights

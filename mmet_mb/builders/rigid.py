@@ -110,7 +110,7 @@ def _build_rigid(model, p: Parameters, *, motor_mass, cylinders, tube, motor, to
     mass, com, inertia, gravity_set = combine_parts(parts)
     if not cylinders:
         inertia[0, 0] = DUMBBELL_AXIAL_INERTIA_FRACTION * inertia[1, 1]
-    # Same force and torque to round-off from 8 instead of 34 points (rigid_mmet): axial_gravity.py.
+    # Same force and torque to round-off from 7 instead of 34 points (rigid_mmet): axial_gravity.py.
     gravity_set = reduce_axial_set(*gravity_set, r_min_m=p.orbit.earth_radius_m)
 
     name = "rotor" if stator_mode else "tether"
