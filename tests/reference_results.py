@@ -19,6 +19,9 @@ History (newest last):
   from 1.6e-12 to 2.8e-12 m/s. Regenerated on top of the flexible change above, with the control instant's
   arithmetic on Python floats (control/loop.py): discrete_flexible+fsmc moved by round-off amplified over
   Tn = 1.01 (u_ctrl 2.5e-11, W_reel 4.2e-11, axial ≤ 2.5e-10, E_dissipated 2.0e-8 relative).
+- 2026-12-15: the rigid models' gravity set on 7 points (the transverse moments' isotropic part shifted off):
+  cylindrical_mmet and rigid_mmet ≤ 2.8e-14 relative; the release run's facility Δv (zero by physics)
+  2.8e-12 → 1.0e-12 m/s.
 """
 
 from __future__ import annotations
