@@ -10,9 +10,8 @@ needed.
 Step choice (automatic; ``solver.max_step_s`` or ``max_step_s=`` only lower it): elastic models 0.8 of
 RK44's stability limit 2.8/ω_max over the highest mode (builders/tether/modes.py); rigid models by
 accuracy, T/800 ≈ 10 s (halving it moves ψ by 3e-7 rad at Tn = 4.01, 0.5 rad over a 400-orbit spin-up),
-their stator-mode bearing at the same 0.8 of the limit. RK67 (measured, BENCHMARKS.md) is not used: at
-T/400 it is 10 % cheaper and far more accurate over a few orbits, but worse than RK44 once ψ̇·h passes
-1.3 rad, and it amplifies undamped oscillations (2.3e-6 per step at ω·h = 0.5) where RK44 damps them.
+their stator-mode bearing at the same 0.8 of the limit. RK67 at T/400 (BENCHMARKS.md) is not used: worse
+than RK44 once ψ̇·h passes 1.3 rad, and it amplifies undamped oscillations, which RK44 damps.
 
 Integration runs in chunks (``solver.chunks_per_orbit``) of whole samples: between chunks the run
 checks for divergence, updates the progress bar, streams to ``on_chunk`` and can stop cleanly. Inside a
@@ -23,6 +22,7 @@ chunk a pre-step function records the system coordinates at each sample and call
 from __future__ import annotations
 
 import copy
+import functools
 import math
 import warnings
 from dataclasses import dataclass, field
@@ -60,10 +60,13 @@ class TimeGrid:
     def step_s(self) -> float:
         return self.sample_interval_s / self.steps_per_sample
 
-    @property
+    @functools.cached_property
     def sample_times(self) -> np.ndarray:
+        """All sample times, s: built once (every chunk asks; 160 001 at Tn = 400), read-only."""
         t = np.arange(self.n_full_samples) * self.sample_interval_s
-        return np.append(t, self.end_time_s) if self.final_partial_s > 0 else t
+        t = np.append(t, self.end_time_s) if self.final_partial_s > 0 else t
+        t.flags.writeable = False
+        return t
 
 
 def plan_time_grid(scene: Scene, orbits: float, max_step_s: float | None = None) -> TimeGrid:
