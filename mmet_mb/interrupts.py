@@ -3,7 +3,7 @@
 Exudyn runs Python pre-step functions from its C++ step loop; an exception raised there (Python's
 default SIGINT handler raises KeyboardInterrupt) becomes a solver failure, which looks like a divergence.
 :func:`stop_on_signals` installs handlers that only record which signal came; the simulation's pre-step
-function sees the record and ends the solve at the next sample boundary (see ``simulation._Recorder``).
+function sees the record and ends the solve at the next sample boundary (see ``chunks.Recorder``).
 """
 
 from __future__ import annotations

@@ -16,15 +16,13 @@ than RK44 once ψ̇·h passes 1.3 rad, and it amplifies undamped oscillations, w
 Integration runs in chunks (``solver.chunks_per_orbit``) of whole samples: between chunks the run
 checks for divergence, updates the progress bar, streams to ``on_chunk`` and can stop cleanly. Inside a
 chunk a pre-step function records the system coordinates at each sample and calls
-:meth:`Scene.pre_step` (the clock, then the named hooks).
+:meth:`Scene.pre_step` (the clock, then the named hooks); :mod:`mmet_mb.chunks` runs one chunk.
 """
 
 from __future__ import annotations
 
-import copy
 import functools
 import math
-import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -33,14 +31,14 @@ import exudyn as exu
 from scipy.integrate import cumulative_simpson
 
 from . import checkpoints
-from .divergence import first_bad_observable, first_bad_state
+from .chunks import Recorder, run_chunk
 from .errors import ParameterError, SimulationDiverged
-from .interrupts import StopRequest, stop_on_signals
+from .interrupts import stop_on_signals
 from .observables import ANGLES, States, pose_arrays, scalar_observables
 from .orbit import spin_angle, time_of_orbits
 from .progress import progress_bar
 from .results import Results
-from .scene import Scene, Stop
+from .scene import Scene
 
 
 @dataclass(frozen=True)
@@ -108,48 +106,6 @@ def solver_settings(step_count: int, start: float, end: float, options: dict | N
     return s
 
 
-class _Recorder:
-    """Pre-step function: records q, q̇ every ``steps_per_sample`` steps and runs the scene's pre-step.
-
-    It raises nothing (Exudyn turns an exception in a pre-step function into a solver failure): a stop
-    request (a signal, see :mod:`mmet_mb.interrupts`) or a re-run up to a chosen sample ends the solve by
-    returning False. Exudyn still takes the step whose pre-step function returns False, so it does that
-    on the step that closes a sample: the solve then ends on a sample, as a chunk does.
-    """
-
-    def __init__(self, scene: Scene, n_coordinates: int, stop: StopRequest):
-        self.scene = scene
-        self.n = n_coordinates
-        self.stop = stop
-        self.q = self.q_t = None
-        self.step = 0
-        self.every = 1
-        self.last_row = 0
-        self.stop_at_step = None
-
-    def start_chunk(self, n_samples: int, every: int, stop_at_row: int | None = None) -> None:
-        self.q = np.empty((n_samples + 1, self.n))
-        self.q_t = np.empty((n_samples + 1, self.n))
-        self.step, self.every = 0, every
-        self.stop_at_step = None if stop_at_row is None else stop_at_row * every
-        self.store(0)
-
-    def store(self, row: int) -> None:
-        data = self.scene.mbs.systemData
-        self.q[row] = data.GetODE2Coordinates()
-        self.q_t[row] = data.GetODE2Coordinates_t()
-        self.last_row = row
-
-    def __call__(self, mbs, t) -> bool:
-        self.scene.pre_step(mbs, t)
-        if self.step and self.step % self.every == 0:
-            self.store(self.step // self.every)
-        self.step += 1
-        if self.step % self.every:
-            return True
-        return not (self.stop.requested or self.step == self.stop_at_step)
-
-
 @dataclass
 class Checkpoint:
     """Write restartable state to ``path`` every ``every_orbits`` orbits (at chunk ends; see
@@ -199,12 +155,13 @@ def simulate(scene: Scene, orbits: float = 4.01, *, max_step_s: float | None = N
                        unit_scale=True, leave=False)
     status, reason, by = "complete", "", ""
     with stop_on_signals() as stop:
-        recorder = _Recorder(scene, len(mbs.systemData.GetODE2Coordinates()), stop)
+        recorder = Recorder(scene, len(mbs.systemData.GetODE2Coordinates()), stop)
         mbs.SetPreStepUserFunction(recorder)
         try:
             while run.k0 < len(times) - 1 and not stop.requested:
                 k0 = run.k0
-                chunk = _run_chunk(scene, recorder, grid, k0)
+                chunk = run_chunk(scene, recorder, grid, k0,
+                                  lambda n, t0, t1: _solve_chunk(mbs, n, t0, t1, scene.solver_options))
                 end = chunk.stop
                 if chunk.rows:
                     index = np.arange(k0, chunk.k1 + 1)[chunk.new]
@@ -255,95 +212,6 @@ def simulate(scene: Scene, orbits: float = 4.01, *, max_step_s: float | None = N
 
 
 @dataclass
-class _Chunk:
-    """One integrated chunk: its new samples end at k1 (planned: planned_k1) after ``rows`` samples."""
-
-    k1: int
-    planned_k1: int
-    rows: int                  # new samples kept
-    new: slice                 # the recorder's rows that are new samples
-    observables: dict
-    diverged: str = ""         # why the run stops here ("" when it goes on)
-    stop: Stop | None = None   # a stop check's verdict at the chunk's last kept sample
-
-
-def _run_chunk(scene: Scene, recorder: _Recorder, grid: TimeGrid, k0: int) -> _Chunk:
-    """Integrate the chunk that starts at sample k0; keep only the samples before the first bad one.
-
-    A bad sample (or a solver failure) makes the chunk run again from its start up to the last good
-    sample, so that every part's per-step record (energy integrals, controller log) ends there too.
-    A stop request ends the chunk early, at a sample.
-    """
-    times = grid.sample_times
-    last = len(times) - 1
-    k1 = min(k0 + grid.chunk_samples, last)
-    partial_interval = k1 == last and grid.final_partial_s > 0
-    if partial_interval and k1 - 1 > k0:   # finish the whole samples first, then the short interval
-        k1, partial_interval = k1 - 1, False
-    n_steps = (max(1, math.ceil(grid.final_partial_s / grid.step_s - 1e-9)) if partial_interval
-               else (k1 - k0) * grid.steps_per_sample)
-    every = n_steps if partial_interval else grid.steps_per_sample
-    first_new = 1 if k0 else 0
-    snapshot = _snapshot(scene)
-    stop_at_row, diverged = None, ""
-    while True:
-        recorder.start_chunk(k1 - k0, every, stop_at_row)
-        if stop_at_row == 0:
-            error, rows = None, 0                               # nothing to integrate: row 0 is the start
-        else:
-            error = _solve_chunk(scene.mbs, n_steps, times[k0], times[k1], scene.solver_options)
-            rows = recorder.last_row if error else recorder.step // every
-            if not error:
-                recorder.store(rows)
-        t = times[k0:k0 + rows + 1]
-        q, q_t = recorder.q[:rows + 1], recorder.q_t[:rows + 1]
-        bad, why = first_bad_state(scene, t, q, q_t, lambda r: States(scene, t[r], q[r], q_t[r]))
-        observables, caught, stop = {}, [], None
-        if bad is None and not error:
-            new = slice(first_new, rows + 1)
-            new_states = States(scene, t[new], q[new], q_t[new])
-            with warnings.catch_warnings(record=True) as caught:   # kept only if the samples are
-                warnings.simplefilter("always")
-                observables = scalar_observables(new_states) if rows >= first_new else {}
-            bad, why = first_bad_observable(scene, t[new], observables)
-            if bad is not None:
-                bad += first_new
-            stop = _first_stop(scene, new_states, observables) if observables else None
-            if stop is not None and (bad is None or stop.index + first_new < bad):
-                bad, rows = None, stop.index + first_new           # the run ends at the stop's sample, kept
-                observables = {name: values[:stop.index + 1] for name, values in observables.items()}
-                diverged = ""                                      # it came before any divergence
-        if bad is None and not error:
-            for w in caught:
-                warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
-            return _Chunk(k0 + rows, k1, rows + 1 - first_new, slice(first_new, rows + 1), observables, diverged,
-                          stop)
-        diverged = diverged or error or why
-        good = (rows if bad is None else bad - 1)
-        if good < first_new or (stop_at_row is not None and good >= stop_at_row):
-            _restore(scene, snapshot)
-            return _Chunk(k0, k1, 0, slice(0, 0), {}, diverged)
-        _restore(scene, snapshot)
-        stop_at_row = good
-
-
-def _snapshot(scene: Scene):
-    """What a chunk changes: the Exudyn state and the stateful parts (copied), to run the chunk again."""
-    parts = {name: copy.deepcopy(part.get_state()) for name, part in scene.stateful.items()}
-    return scene.mbs.systemData.GetSystemState(), parts, copy.deepcopy(scene.results_attrs)
-
-
-def _restore(scene: Scene, snapshot) -> None:
-    system_state, parts, attrs = snapshot
-    for configuration in (exu.ConfigurationType.Initial, exu.ConfigurationType.Current):
-        scene.mbs.systemData.SetSystemState(system_state, configuration=configuration)
-    for name, state in parts.items():
-        scene.stateful[name].set_state(copy.deepcopy(state))
-    scene.results_attrs.clear()
-    scene.results_attrs.update(attrs)
-
-
-@dataclass
 class _RunState:
     """What a run has produced so far: the next chunk's first sample and the chunks' arrays."""
 
@@ -366,12 +234,6 @@ def _chunk_for_streaming(t, obs, t_pose, poses) -> dict:
     if "psi_inertial" in obs:
         chunk["psi"] = np.angle(np.exp(1j * spin_angle(obs["psi_inertial"], obs["theta"])))
     return chunk
-
-
-def _first_stop(scene: Scene, states: States, obs: dict):
-    """The earliest :class:`~mmet_mb.scene.Stop` the scene's stop checks return for a chunk, or None."""
-    stops = [stop for stop in (check(states, obs) for check in scene.stop_checks) if stop is not None]
-    return min(stops, key=lambda stop: stop.index) if stops else None
 
 
 def _next_checkpoint_sample(k: int, checkpoint: Checkpoint | None, grid: TimeGrid) -> int | None:
