@@ -1,7 +1,9 @@
 """Overhead of the spin-up controllers on a discrete_flexible run, against the uncontrolled run.
 
-Runs alternate (none, flc, fsmc, smc, none, ...) so machine noise hits all alike; medians of
-``--repeats``. Also times one control instant (measurement + law + reel) in isolation.
+Runs alternate (none, flc, fsmc, smc, none, ...) so machine noise hits all alike; CPU time of
+``simulate`` (another job on the machine inflates wall time, not CPU time), medians of ``--repeats``,
+the overhead as the median of each repeat's ratio to its own uncontrolled run. Also times one control
+instant (measurement + law + reel) in isolation.
 
     python bench/bench_control_loop.py [--orbits 4.01] [--repeats 3]
 """
@@ -9,6 +11,7 @@ Runs alternate (none, flc, fsmc, smc, none, ...) so machine noise hits all alike
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import time
 
@@ -21,9 +24,9 @@ def run_once(controller: str, orbits: float) -> float:
     p = Parameters()
     p.control.controller = controller
     scene = build("discrete_flexible", p)
-    t0 = time.perf_counter()
+    c0 = time.process_time()
     simulate(scene, orbits, progress=False)
-    return time.perf_counter() - t0
+    return time.process_time() - c0
 
 
 def control_instant_us(controller: str, n: int = 2000) -> float:
@@ -31,10 +34,10 @@ def control_instant_us(controller: str, n: int = 2000) -> float:
     p.control.controller = controller
     scene = build("discrete_flexible", p)
     hook = scene.controller
-    t0 = time.perf_counter()
+    c0 = time.process_time()
     for k in range(n):
         hook._control(scene.mbs, float(k), 1.0)
-    return (time.perf_counter() - t0) / n * 1e6
+    return (time.process_time() - c0) / n * 1e6
 
 
 def main(orbits: float = 4.01, repeats: int = 3) -> None:
@@ -42,14 +45,14 @@ def main(orbits: float = 4.01, repeats: int = 3) -> None:
     for _ in range(repeats):
         for c in CONTROLLERS:
             walls[c].append(run_once(c, orbits))
-    base = statistics.median(walls["none"])
-    print(f"discrete_flexible, Tn = {orbits}, median of {repeats}")
-    print("| controller | wall [s] | overhead vs none | one control instant [µs] |")
+    print(f"discrete_flexible, Tn = {orbits}, median of {repeats}, load average {os.getloadavg()[0]:.1f}")
+    print("| controller | CPU [s] | overhead vs none | one control instant [µs CPU] |")
     print("|---|---|---|---|")
     for c in CONTROLLERS:
-        wall = statistics.median(walls[c])
+        cpu = statistics.median(walls[c])
+        ratio = statistics.median(a / b for a, b in zip(walls[c], walls["none"]))
         instant = "–" if c == "none" else f"{control_instant_us(c):.1f}"
-        print(f"| {c} | {wall:.2f} | {100 * (wall / base - 1):+.1f} % | {instant} |")
+        print(f"| {c} | {cpu:.2f} | {100 * (ratio - 1):+.1f} % | {instant} |")
 
 
 if __name__ == "__main__":
