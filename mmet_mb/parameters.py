@@ -167,7 +167,8 @@ class InitialParams:
     """Initial attitude and spin of the tether relative to the local vertical."""
 
     psi_rad: float = _p(0.0, "rad", -2 * math.pi, 2 * math.pi, doc="in-plane angle from the local vertical")
-    alpha_rad: float = _p(0.0, "rad", -math.pi / 2, math.pi / 2, doc="out-of-plane angle")
+    alpha_rad: float = _p(0.0, "rad", -math.pi / 2, math.pi / 2, low_open=True, high_open=True,
+                          doc="out-of-plane angle; ±π/2 (along the orbit normal) leaves no spin plane")
     spin_rate_ratio: float = _p(5.0, "1", -1e4, 1e4, doc="ψ̇0 / n (relative to the local vertical)")
 
 

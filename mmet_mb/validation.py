@@ -25,6 +25,9 @@ MIN_BODY_MASS_KG = 1e-6
 # them products such as m·r² underflow (a 1e-300 m payload arm has no spin inertia) (docs/model.md §2.6).
 SMALLEST_SIZES_M = {"motor.radius_m": 1e-3, "motor.length_m": 1e-3, "payload.radius_m": 1e-3,
                     "payload.length_m": 1e-3, "tether.length_m": 1.0, "tether.outer_radius_m": 1e-6}
+# Newtonian gravity, no relativity: the perigee speed below 1 % of the speed of light (the default is 8.3 km/s;
+# μ = 2e301 m^3/s^2 overflowed v² in the builders).
+MAX_SPEED_M_S = 0.01 * 299792458.0
 # The shortest step a run may take: 8e6 steps per default orbit, hours per orbit (the default models take
 # 0.9-10 s); shorter is refused, naming what sets it (docs/model.md §2.6). A rule in seconds, not per orbit,
 # since a free-space test has an orbital period of 1e19 s.
@@ -103,10 +106,16 @@ def check_consistency(p) -> None:
 
 
 def _check_orbit(o) -> None:
-    """μ, the orbit's size and its period must be finite numbers (products of fields can overflow)."""
+    """μ, the orbit's size and its period must be finite numbers (products of fields can overflow), and the
+    perigee speed Newtonian (below MAX_SPEED_M_S)."""
     if not 0.0 < o.mu < math.inf:
         raise ParameterError(f"orbit.gravitational_constant · orbit.earth_mass_kg = {o.mu:g} m^3/s^2 must be a "
                              f"finite positive number")
+    speed = math.sqrt(o.mu * (1.0 + o.eccentricity) / o.perigee_radius_m)
+    if not speed < MAX_SPEED_M_S:
+        raise ParameterError(f"orbit.gravitational_constant, orbit.earth_mass_kg and orbit.perigee_radius_m give a "
+                             f"perigee speed of {speed:.3g} m/s: Newtonian gravity needs it below {MAX_SPEED_M_S:g} m/s "
+                             f"(1 % of the speed of light)")
     try:
         period = o.period_s
     except (OverflowError, ZeroDivisionError):

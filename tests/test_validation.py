@@ -142,3 +142,20 @@ def test_fuzz_findings_are_one_line_errors():
         with pytest.raises(ParameterError) as err:
             Parameters.from_toml_string(text)
         assert "\n" not in str(err.value) and "\t" not in str(err.value) and "unknown parameter" in str(err.value)
+
+
+def test_more_fuzz_findings_are_one_line_errors():
+    """Found by bench/fuzz_long.py (seed 3): α0 = π/2 left no spin plane (0/0 in the initial frame, NaN
+    warnings); μ = 2e301 m³/s² overflowed v² in the builders (the perigee speed must now be below 1 % of
+    c); k_root = 5e-324 N m/rad made the rotor's static lead infinite (math domain error)."""
+    with pytest.raises(ParameterError, match=r"^initial.alpha_rad = 1.5707963267948966 rad is outside the allowed "
+                                             r"range \(-1.5708, 1.5708\)$"):
+        set_parameter(Parameters(), "initial.alpha_rad", math.pi / 2)
+    with pytest.raises(ParameterError, match=r"perigee speed of .* m/s: Newtonian gravity needs it below 2.99792e\+06"):
+        set_parameter(Parameters(), "orbit.earth_mass_kg", 2.17e301)
+    p = Parameters()
+    p.tether.root_stiffness_Nm_rad = 5e-324
+    with pytest.raises(ParameterError, match=r"^tether.root_stiffness_Nm_rad = 4.94066e-324 N m/rad is too soft"):
+        build("discrete_axial", p)
+    p.motor.torque_Nm = 0.0               # no torque, no lead: that clamp builds
+    _run_a_few_steps("discrete_axial", p)

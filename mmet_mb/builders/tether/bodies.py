@@ -31,7 +31,7 @@ import numpy as np
 from ...gravity import cylinder_inertia, torque_gravity_points
 from ...scene import BodyRecord, InitialFrame, Scene, TetherPoint
 from ..common import add_point_node, add_rigid_node, combine_parts, point_part, rigid_part
-from .checks import check_tether_holds
+from .checks import check_root_lead, check_tether_holds
 from .layout import SUBSPANS, X, Z, TetherLayout
 from .modes import NUMERICAL_MODE_RAD_S
 
@@ -90,6 +90,7 @@ def add_bodies(scene: Scene, layout: TetherLayout, frame: InitialFrame, L_init_m
     for axis in (1, 2):
         J_num[axis, axis] = max(J_num[axis, axis], J_needed)
     lead_rad = initial_torque_Nm / (2.0 * k_eff) if k_eff > 0.0 else 0.0
+    check_root_lead(p, lead_rad)
     c, s_ = math.cos(lead_rad), math.sin(lead_rad)
     lead = np.array([[c, -s_, 0.0], [s_, c, 0.0], [0.0, 0.0, 1.0]])
     add_rigid_node(scene, "rotor", frame, np.zeros(3), lead, m_rot, J_num, rot_gravity)

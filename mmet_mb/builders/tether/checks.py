@@ -9,6 +9,7 @@
   B = κ K⁻¹ U M L (U, L the triangular matrices of ones). A non-negative balance exists iff the spectral
   radius of B is below 1, i.e. iff the solution is positive (B ≥ 0, b > 0); for one massless sub-span s = κ m x0/(k − κ m), so the strain limit reads
   EA/L0 ≥ κ m (x0 + L0)/L0, about twice the threshold k = κ m where no balance exists.
+* **The rotor's static lead is an angle**: τ/(2 k_root,eff) must be finite.
 * **The step is one a run can take**: the default explicit step is set by the fastest mode
   (:mod:`.modes`); one shorter than :data:`mmet_mb.validation.MIN_STEP_S` is refused, naming the mode
   and the parameters that set it.
@@ -97,3 +98,13 @@ def check_step(p, step_s: float, modes: dict[str, float]) -> None:
     source = (f"the {fastest} mode at {modes[fastest]:.3g} rad/s "
               f"({MODE_PARAMETERS.get(fastest, 'numerical, docs/model.md §7.3')})")
     check_step_length(p, step_s, source)
+
+
+def check_root_lead(p, lead_rad: float) -> None:
+    """The rotor starts at its static lead τ/(2 k_root,eff) over the tether (:mod:`.bodies`); a root clamp so
+    soft that the lead is not a finite angle (k_root = 5e-324 N m/rad) is refused. Large finite leads run
+    (τ = 1e9 N m on the default clamp: 50 rad)."""
+    if not math.isfinite(lead_rad):
+        raise ParameterError(f"tether.root_stiffness_Nm_rad = {p.tether.root_stiffness_Nm_rad:g} N m/rad is too soft "
+                             f"for motor.torque_Nm = {p.motor.torque_Nm:g} N m: the rotor's static lead "
+                             f"τ/(2 k_root) is not finite (use 0 for no clamp in the flexible models)")
