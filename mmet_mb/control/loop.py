@@ -68,16 +68,6 @@ class TrackingReference:
         return {"e": e, "ec": self.psi_ref_dot(states.t) - rate}
 
 
-def _dot3(a, b) -> float:
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-
-
-def _triple(a, b, c) -> float:
-    """(a × b)·c for 3-vectors, written out: np.cross costs ~10 µs a call in a per-step hook."""
-    return float((a[1] * b[2] - a[2] * b[1]) * c[0] + (a[2] * b[0] - a[0] * b[2]) * c[1]
-                 + (a[0] * b[1] - a[1] * b[0]) * c[2])
-
-
 def initial_spin_inertia(states, axis) -> float:
     """Spin inertia of the built scene in its first sampled state about ``axis`` through the hub, kg m²:
     Σ m·(distance from the axis)² + each node's own inertia about it.
@@ -135,18 +125,23 @@ class SpinUpController:
         self.next_time = 0.0
         self.L_hold, self.rate_hold, self.t_hold = self.L0, 0.0, 0.0
         self.e_prev = self.control.reference_offset_rad      # the error at t = 0, by definition
-        self.log = {k: [] for k in self.LOG_FIELDS}
+        self._rows: list[tuple] = []     # one tuple per control instant, in LOG_FIELDS order
+
+    @property
+    def log(self) -> dict[str, list]:
+        """The log since the last chunk's end, one list per LOG_FIELDS entry."""
+        return {name: [row[k] for row in self._rows] for k, name in enumerate(self.LOG_FIELDS)}
 
     # -- checkpointing -------------------------------------------------------------------------------
     def get_state(self) -> dict:
         return {"next_time": self.next_time, "hold": (self.L_hold, self.rate_hold, self.t_hold), "e_prev": self.e_prev,
-                "log": {k: list(v) for k, v in self.log.items()}, "law": self.law.get_state()}
+                "log": self.log, "law": self.law.get_state()}
 
     def set_state(self, state: dict) -> None:
         self.next_time = state["next_time"]
         self.L_hold, self.rate_hold, self.t_hold = state["hold"]
         self.e_prev = state["e_prev"]
-        self.log = {k: list(v) for k, v in state["log"].items()}
+        self._rows = list(zip(*(state["log"][name] for name in self.LOG_FIELDS)))
         self.law.set_state(state["law"])
 
     # -- the hook ------------------------------------------------------------------------------------
@@ -159,23 +154,24 @@ class SpinUpController:
         self.next_time = (math.floor(t / period + 1e-9) + 1) * period if period > 0 else t
         self._control(mbs, t, period if period > 0 else max(t_end_of_step - t, 1e-12))
 
-    def _measure(self, mbs):
-        """(d, ḋ) from the hub to each payload as float triples, from the raw coordinates: node outputs,
-        or numpy arithmetic on 3-vectors, cost several times more per control instant."""
+    def _measure(self, mbs) -> list[tuple]:
+        """(dx, dy, dz, ḋx, ḋy, ḋz) from the hub to each payload as floats, from the raw coordinates: node
+        outputs, numpy arithmetic on 3-vectors or nested tuples cost several times more per control
+        instant (it runs at every step)."""
         data = mbs.systemData
         q, q_t = data.GetODE2Coordinates(), data.GetODE2Coordinates_t()
         if self._at_node_centres:
             r = (self._reference + q.take(self._index)).tolist()
             v = q_t.take(self._index).tolist()
-            points = [(r[k:k + 3], v[k:k + 3]) for k in range(0, len(r), 3)]
         else:
-            points = [tuple(x.tolist() for x in self._point(probe, q, q_t))
-                      for probe in (self.hub_probe, *self.payload_probes)]
-        (hub_r, hub_v), lines = points[0], []
-        for r, v in points[1:]:
-            lines.append(((r[0] - hub_r[0], r[1] - hub_r[1], r[2] - hub_r[2]),
-                          (v[0] - hub_v[0], v[1] - hub_v[1], v[2] - hub_v[2])))
-        return lines
+            r, v = [], []
+            for probe in (self.hub_probe, *self.payload_probes):
+                point_r, point_v = self._point(probe, q, q_t)
+                r += point_r.tolist()
+                v += point_v.tolist()
+        hx, hy, hz, hvx, hvy, hvz = r[0], r[1], r[2], v[0], v[1], v[2]
+        return [(r[k] - hx, r[k + 1] - hy, r[k + 2] - hz, v[k] - hvx, v[k + 1] - hvy, v[k + 2] - hvz)
+                for k in range(3, len(r), 3)]
 
     def _probe(self, body_name: str):
         """What reading a body's centre needs: its node's coordinate indices and reference, and the offset."""
@@ -195,15 +191,20 @@ class SpinUpController:
         return r, v
 
     def _control(self, mbs, t: float, dt: float) -> None:
+        # ψ_in and its rate as in observables.plane_angle_and_rate (d projected on the plane, atan2,
+        # (d × ḋ)·n / |d|²), written out on Python floats: a helper call or a tuple per 3-vector costs
+        # ~0.1 µs each, and this runs at every step.
         ref = self.reference
-        P, Q, n = self._axes
+        (Px, Py, Pz), (Qx, Qy, Qz), (nx, ny, nz) = self._axes
         lines = self._measure(mbs)
-        d, d_dot = lines[0]
-        d_n, d_dot_n = _dot3(d, n), _dot3(d_dot, n)
-        d_plane = (d[0] - d_n * n[0], d[1] - d_n * n[1], d[2] - d_n * n[2])
-        d_plane_dot = (d_dot[0] - d_dot_n * n[0], d_dot[1] - d_dot_n * n[1], d_dot[2] - d_dot_n * n[2])
-        psi_in = math.atan2(_dot3(d_plane, Q), _dot3(d_plane, P))
-        rate = _triple(d_plane, d_plane_dot, n) / _dot3(d_plane, d_plane)
+        dx, dy, dz, vx, vy, vz = lines[0]
+        d_n = dx * nx + dy * ny + dz * nz
+        d_dot_n = vx * nx + vy * ny + vz * nz
+        px, py, pz = dx - d_n * nx, dy - d_n * ny, dz - d_n * nz                   # d in the plane
+        wx, wy, wz = vx - d_dot_n * nx, vy - d_dot_n * ny, vz - d_dot_n * nz       # ḋ in the plane
+        psi_in = math.atan2(px * Qx + py * Qy + pz * Qz, px * Px + py * Py + pz * Pz)
+        rate = (((py * wz - pz * wy) * nx + (pz * wx - px * wz) * ny + (px * wy - py * wx) * nz)
+                / (px * px + py * py + pz * pz))
         # Continuous e: the wrapped error moves by far less than π between control instants.
         e = self.e_prev + math.remainder(ref.psi_ref(t) - psi_in - self.e_prev, 2.0 * math.pi)
         self.e_prev = e
@@ -211,25 +212,21 @@ class SpinUpController:
         # Radial velocity of the payloads relative to the rigidly spinning frame (in which they sit at a
         # fixed distance from the hub): d|d|/dt. Not minus the reel rate: the reel's own motion would
         # then feed back positively into the skyhook term.
-        xi_dot = sum(_dot3(dd, dv) / math.sqrt(_dot3(dd, dd)) for dd, dv in lines) / len(lines)
-        self.law.smc.dt = dt                     # V̇ differences s over the actual hold interval
-        u, info = self.law(e, ec, xi_dot)
-        dL_target = min(max(u, -self.dL_max), self.dL_max)
+        xi_dot = 0.0
+        for dx, dy, dz, vx, vy, vz in lines:
+            xi_dot += (dx * vx + dy * vy + dz * vz) / math.sqrt(dx * dx + dy * dy + dz * dz)
+        xi_dot /= len(lines)
+        law = self.law
+        law.smc.dt = dt                          # V̇ differences s over the actual hold interval
+        u, info = law(e, ec, xi_dot)
+        dL_max = self.dL_max
+        dL_target = min(max(u, -dL_max), dL_max)
         L_now = self.L_hold + self.rate_hold * (t - self.t_hold)
         rate_limit = self.control.rate_limit_m_s
         rate_cmd = min(max((self.L0 + dL_target - L_now) / dt, -rate_limit), rate_limit)
         self.L_hold, self.rate_hold, self.t_hold = L_now, rate_cmd, t
-        self.scene.set_length_command(L_now, rate_cmd, t)
-        log = self.log
-        log["t"].append(t)
-        log["e"].append(e)
-        log["ec"].append(ec)
-        log["u_ctrl"].append(dL_target)
-        log["s"].append(info["s"])
-        log["V"].append(info["V"])
-        log["V_dot"].append(info["V_dot"])
-        log["L_cmd"].append(L_now)
-        log["reel_rate"].append(rate_cmd)
+        self.scene.length_command.set(L_now, rate_cmd, t)
+        self._rows.append((t, e, ec, dL_target, info["s"], info["V"], info["V_dot"], L_now, rate_cmd))
 
     def observable(self, states) -> dict:
         """Controller signals on the results grid: the values of the last control instant (ZOH).
@@ -237,13 +234,14 @@ class SpinUpController:
         Called once per chunk; afterwards the log keeps only what the next chunk's hold still needs,
         so a 400-orbit run does not pile up millions of entries.
         """
-        t_log = np.asarray(self.log["t"])
-        if t_log.size == 0:
+        rows = self._rows
+        if not rows:
             return {}
-        k = np.clip(np.searchsorted(t_log, states.t + 1e-9, side="right") - 1, 0, t_log.size - 1)
-        out = {name: np.asarray(self.log[name])[k] for name in ("u_ctrl", "s", "V", "V_dot", "reel_rate")}
-        keep = int(k[-1])
-        self.log = {name: values[keep:] for name, values in self.log.items()}
+        table = np.array(rows, float)
+        k = np.clip(np.searchsorted(table[:, 0], states.t + 1e-9, side="right") - 1, 0, len(rows) - 1)
+        column = {name: i for i, name in enumerate(self.LOG_FIELDS)}
+        out = {name: table[k, column[name]] for name in ("u_ctrl", "s", "V", "V_dot", "reel_rate")}
+        self._rows = rows[int(k[-1]):]
         return out
 
 
