@@ -14,8 +14,6 @@ from .flc import FuzzyController
 from .smc import SkyhookSMC
 
 
-
-
 class HybridFSMC:
     """Weighted blend of an FLC and a SkyhookSMC; output dL (m).
 
@@ -48,13 +46,18 @@ class HybridFSMC:
         ``info`` is the SMC's info plus u_flc and u_skyhook_smc (m, the two
         laws' outputs) and beta.
         """
+        dL, u_flc, (u_skyhook_smc, s, s_dot, V, V_dot, u_smc, u_sky) = self.evaluate(e, ec, xi_dot, ec_dot)
+        return dL, {"s": s, "s_dot": s_dot, "V": V, "V_dot": V_dot, "u_smc": u_smc, "u_sky": u_sky,
+                    "u_flc": u_flc, "u_skyhook_smc": u_skyhook_smc, "beta": self._beta}
+
+    def evaluate(self, e: float, ec: float, xi_dot: float,
+                 ec_dot: float | None = None) -> tuple[float, float, tuple]:
+        """``(dL, u_flc, smc)`` without dicts (the control loop calls it at every step); ``smc`` is
+        ``SkyhookSMC.evaluate``'s tuple ``(u_skyhook_smc, s, s_dot, V, V_dot, u_smc, u_sky)``."""
         u_flc = self.flc(e, ec)
-        u_skyhook_smc, info = self.smc(e, ec, xi_dot, ec_dot)
+        smc = self.smc.evaluate(e, ec, xi_dot, ec_dot)
         beta = self._beta
-        info["u_flc"] = u_flc
-        info["u_skyhook_smc"] = u_skyhook_smc
-        info["beta"] = beta
-        return beta * u_flc + (1.0 - beta) * u_skyhook_smc, info
+        return beta * u_flc + (1.0 - beta) * smc[0], u_flc, smc
 
     def get_state(self) -> dict:
         """Internal state for checkpointing (the FLC is stateless)."""

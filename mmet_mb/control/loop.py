@@ -218,7 +218,7 @@ class SpinUpController:
         xi_dot /= len(lines)
         law = self.law
         law.smc.dt = dt                          # V̇ differences s over the actual hold interval
-        u, info = law(e, ec, xi_dot)
+        u, _, (_, s, _, V, V_dot, _, _) = law.evaluate(e, ec, xi_dot)
         dL_max = self.dL_max
         dL_target = min(max(u, -dL_max), dL_max)
         L_now = self.L_hold + self.rate_hold * (t - self.t_hold)
@@ -226,7 +226,7 @@ class SpinUpController:
         rate_cmd = min(max((self.L0 + dL_target - L_now) / dt, -rate_limit), rate_limit)
         self.L_hold, self.rate_hold, self.t_hold = L_now, rate_cmd, t
         self.scene.length_command.set(L_now, rate_cmd, t)
-        self._rows.append((t, e, ec, dL_target, info["s"], info["V"], info["V_dot"], L_now, rate_cmd))
+        self._rows.append((t, e, ec, dL_target, s, V, V_dot, L_now, rate_cmd))
 
     def observable(self, states) -> dict:
         """Controller signals on the results grid: the values of the last control instant (ZOH).

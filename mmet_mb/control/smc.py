@@ -82,6 +82,13 @@ class SkyhookSMC:
         hence V_dot, is NaN on the first call without ``ec_dot``: there is no
         previous s to difference yet.
         """
+        dL, s, s_dot, V, V_dot, u_smc, u_sky = self.evaluate(e, ec, xi_dot, ec_dot)
+        return dL, {"s": s, "s_dot": s_dot, "V": V, "V_dot": V_dot, "u_smc": u_smc, "u_sky": u_sky}
+
+    def evaluate(self, e: float, ec: float, xi_dot: float,
+                 ec_dot: float | None = None) -> tuple[float, float, float, float, float, float, float]:
+        """``__call__``'s values as a tuple ``(dL, s, s_dot, V, V_dot, u_smc, u_sky)``: no dict, for the
+        control loop, which calls the law at every step."""
         s = ec + self.lam * e
         if ec_dot is not None:
             s_dot = ec_dot + self.lam * ec  # d/dt (ec + lam*e), exact
@@ -92,9 +99,7 @@ class SkyhookSMC:
         self._s_prev = s
         u_smc = -self.K * math.tanh(s / self.phi)
         u_sky = -(self.c0 / self.k_axial) * xi_dot
-        info = {"s": s, "s_dot": s_dot, "V": 0.5 * s * s, "V_dot": s * s_dot,
-                "u_smc": u_smc, "u_sky": u_sky}
-        return u_smc + u_sky, info
+        return u_smc + u_sky, s, s_dot, 0.5 * s * s, s * s_dot, u_smc, u_sky
 
     def reset(self) -> None:
         """Forget the previous s (start of a new run)."""
