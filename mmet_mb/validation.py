@@ -28,6 +28,8 @@ SMALLEST_SIZES_M = {"motor.radius_m": 1e-3, "motor.length_m": 1e-3, "payload.rad
 # Newtonian gravity, no relativity: the perigee speed below 1 % of the speed of light (the default is 8.3 km/s;
 # μ = 2e301 m^3/s^2 overflowed v² in the builders).
 MAX_SPEED_M_S = 0.01 * 299792458.0
+# A tether along the orbit normal has no spin plane: |cos α0| at least this (π/2 − 2e-16 gave NaN angles).
+MIN_COS_ALPHA = 1e-6
 # The shortest step a run may take: 8e6 steps per default orbit, hours per orbit (the default models take
 # 0.9-10 s); shorter is refused, naming what sets it (docs/model.md §2.6). A rule in seconds, not per orbit,
 # since a free-space test has an orbital period of 1e19 s.
@@ -97,6 +99,9 @@ def check_consistency(p) -> None:
             f"orbit.perigee_radius_m = {o.perigee_radius_m:g} m puts a body below the Earth's surface + "
             f"{(floor_m - o.earth_radius_m) / 1e3:g} km: "
             f"allowed range is > {floor_m + reach_m:g} m for this tether reach of {reach_m:g} m")
+    if abs(math.cos(p.initial.alpha_rad)) < MIN_COS_ALPHA:
+        raise ParameterError(f"initial.alpha_rad = {p.initial.alpha_rad!r} rad puts the tether within {MIN_COS_ALPHA:g} rad "
+                             f"of the orbit normal, which leaves no spin plane: allowed |alpha| <= pi/2 - {MIN_COS_ALPHA:g}")
     _check_body_sizes(p)
     _check_tether_sections(t)
     _check_masses(p)

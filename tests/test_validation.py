@@ -93,6 +93,11 @@ def test_zero_density_in_a_model_with_mass_points(capsys, tmp_path):
     one line; the models without tube mass points (massless_*) and rigid_mmet (a massless tube) still run."""
     err = _cli_error(capsys, tmp_path, "--model", "discrete_axial", "--set", "tether.density_kg_m3=0")
     assert "tether.density_kg_m3 = 0.0 kg/m^3" in err and "allowed range (0, inf)" in err
+    p = Parameters()
+    p.tether.density_kg_m3 = 2.225073858507e-311   # points of 1e-318 kg: NaN modes (fuzz, seed 3)
+    with pytest.raises(ParameterError, match=r"gives the mass points of discrete_axial .* \(at least 1e-06 kg each\): "
+                                             r"allowed range ≥ 2.04e-06 kg/m\^3"):   # 1e-6 kg / (A·L0/6)
+        build("discrete_axial", p)
     for model in ("massless_axial", "rigid_mmet"):
         p = Parameters()
         p.tether.density_kg_m3 = 0.0
@@ -151,6 +156,8 @@ def test_more_fuzz_findings_are_one_line_errors():
     with pytest.raises(ParameterError, match=r"^initial.alpha_rad = 1.5707963267948966 rad is outside the allowed "
                                              r"range \(-1.5708, 1.5708\)$"):
         set_parameter(Parameters(), "initial.alpha_rad", math.pi / 2)
+    with pytest.raises(ParameterError, match=r"^initial.alpha_rad = 1.5707963267948963 rad puts the tether within 1e-06"):
+        set_parameter(Parameters(), "initial.alpha_rad", 1.5707963267948963)
     with pytest.raises(ParameterError, match=r"perigee speed of .* m/s: Newtonian gravity needs it below 2.99792e\+06"):
         set_parameter(Parameters(), "orbit.earth_mass_kg", 2.17e301)
     p = Parameters()

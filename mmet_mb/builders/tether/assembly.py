@@ -46,13 +46,13 @@ def build_tethered_mmet(model: str, description: str, p: Parameters, freedoms: F
     ``cuts`` {sub-span: segment (1 = at the rim)}: the scene after a break (mmet_mb.release.breaks): the same
     bodies, without the broken segment and what tied the bodies outboard of it to the rotor's side."""
     scene = new_scene(model, description, p)
-    check_mass_points(p, freedoms.discrete, model)
     if not freedoms.pendular and p.tether.root_stiffness_Nm_rad <= 0.0:
         raise ParameterError("tether.root_stiffness_Nm_rad must be > 0 for the axial models "
                              "(it is what holds the rotor's attitude to the tether line)")
     frame = initial_frame(p)
     scene.initial_frame = frame
     layout = TetherLayout(p, freedoms, cuts)
+    check_mass_points(p, layout.point_masses, model)
     command = LengthCommand(layout.L0, length_command)
     scene.length_command = command
     initial_torque = p.motor.torque_Nm if torque_function is None else float(torque_function(0.0, 0.0))

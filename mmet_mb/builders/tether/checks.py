@@ -1,7 +1,8 @@
 """What an elastic tether needs from the parameters before it is built (docs/model.md §2.6).
 
-* **Mass points have mass**: the discretised models refuse ``tether.density_kg_m3 = 0`` (their points'
-  spring-dampers and modes divide by the point masses); the massless models have no tube mass anyway.
+* **Mass points have mass**: the discretised models refuse a density that gives a point less than
+  1e-6 kg, 0 included (their points' spring-dampers and modes divide by the point masses); the massless
+  models have no tube mass anyway.
 * **The tether holds the payloads at the initial spin**: the static balance of §7.7 must exist with a
   stretch of at most the segment's own length (strain ≤ 1). With the outer bodies' masses m_j at
   x_j = x0_j + Σ_{i≤j} s_i and κ the spin-plus-tidal acceleration per metre, segment i carries
@@ -23,17 +24,24 @@ import numpy as np
 from scipy.optimize import brentq
 
 from ...errors import ParameterError
-from ...validation import check_step as check_step_length
+from ...validation import MIN_BODY_MASS_KG, check_step as check_step_length
 
 MAX_STATIC_STRAIN = 1.0     # a linear spring stretched beyond twice its length is no model of a tether
 
 
-def check_mass_points(p, discrete: bool, model: str) -> None:
-    """The discretised models' mass points carry the tube's mass, so the tube must have some."""
-    if discrete and p.tether.density_kg_m3 <= 0.0:
-        raise ParameterError(f"tether.density_kg_m3 = {p.tether.density_kg_m3!r} kg/m^3 leaves the mass points of "
-                             f"{model} without mass: allowed range (0, inf) for the discretised models "
-                             f"(the massless_* models have a massless tether)")
+def check_mass_points(p, point_masses, model: str) -> None:
+    """The discretised models' mass points carry the tube's mass: each at least MIN_BODY_MASS_KG (a density of
+    2e-311 kg/m³ gave points of 1e-318 kg, whose modes were NaN)."""
+    if not len(point_masses):
+        return
+    lightest = float(np.min(point_masses))
+    if lightest >= MIN_BODY_MASS_KG:
+        return
+    rho = p.tether.density_kg_m3
+    floor = f"≥ {rho * MIN_BODY_MASS_KG / lightest:.3g} kg/m^3 with this tube" if lightest > 0 else "(0, inf)"
+    raise ParameterError(f"tether.density_kg_m3 = {rho!r} kg/m^3 gives the mass points of {model} {lightest:.3g} kg "
+                         f"(at least {MIN_BODY_MASS_KG:g} kg each): allowed range {floor} in the discretised "
+                         f"models (the massless_* models have a massless tether)")
 
 
 def static_strain(kappa: float, masses, x0, k_segments, lengths) -> np.ndarray:
