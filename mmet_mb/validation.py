@@ -103,6 +103,7 @@ def check_consistency(p) -> None:
         raise ParameterError(f"initial.alpha_rad = {p.initial.alpha_rad!r} rad puts the tether within {MIN_COS_ALPHA:g} rad "
                              f"of the orbit normal, which leaves no spin plane: allowed |alpha| <= pi/2 - {MIN_COS_ALPHA:g}")
     _check_body_sizes(p)
+    _check_scales(p, reach_m)
     _check_tether_sections(t)
     _check_masses(p)
     spo, pspo = p.solver.samples_per_orbit, p.solver.pose_samples_per_orbit
@@ -128,6 +129,23 @@ def _check_orbit(o) -> None:
     if not 0.0 < period < math.inf:
         raise ParameterError(f"orbit.perigee_radius_m = {o.perigee_radius_m:g} m with orbit.eccentricity = "
                              f"{o.eccentricity:g} and μ = {o.mu:g} m^3/s^2 gives no finite orbital period")
+
+
+def _check_scales(p, reach_m: float) -> None:
+    """The central body is larger than the system's reach (the gravity sets of the builders take the bodies
+    to be closer to each other than to the centre: R_E = 5.6e-44 m overflowed them), and the apogee is
+    small enough that double precision resolves the smallest body to 1e-3 of its size (an orbit of 5.9e20 m
+    put every body on the same float: NaN angles)."""
+    o = p.orbit
+    if o.earth_radius_m < reach_m:
+        raise ParameterError(f"orbit.earth_radius_m = {o.earth_radius_m:g} m is smaller than the system's reach "
+                             f"r_M + L0 + h_P = {reach_m:g} m: allowed range [{reach_m:g}, inf) m")
+    smallest_m = min(p.motor.radius_m, p.motor.length_m, p.payload.radius_m, p.payload.length_m)
+    largest_apogee_m = 1e-3 * smallest_m / 2.220446049250313e-16
+    if o.apogee_radius_m > largest_apogee_m:
+        raise ParameterError(f"orbit.perigee_radius_m = {o.perigee_radius_m:g} m with orbit.eccentricity = "
+                             f"{o.eccentricity:g} gives an apogee of {o.apogee_radius_m:g} m, too far for double "
+                             f"precision to resolve a {smallest_m:g} m body: at most {largest_apogee_m:.3g} m")
 
 
 def _check_tether_sections(t) -> None:

@@ -166,3 +166,13 @@ def test_more_fuzz_findings_are_one_line_errors():
         build("discrete_axial", p)
     p.motor.torque_Nm = 0.0               # no torque, no lead: that clamp builds
     _run_a_few_steps("discrete_axial", p)
+
+
+def test_scale_fuzz_findings_are_one_line_errors():
+    """Found by bench/fuzz_long.py (seed 3, third round): an Earth radius of 5.6e-44 m overflowed the gravity
+    sets (now at least the reach 2 + 50e3 + 2 m); a perigee of 5.9e20 m put every body on one float (the
+    apogee must resolve the smallest body, 1 m, to 1e-3: 1e-3 · 1 / 2.22e-16 = 4.5e12 m)."""
+    with pytest.raises(ParameterError, match=r"^orbit.earth_radius_m = 5.64225e-44 m .* allowed range \[50004, inf\) m$"):
+        set_parameter(Parameters(), "orbit.earth_radius_m", 5.642249361941998e-44)
+    with pytest.raises(ParameterError, match=r"^orbit.perigee_radius_m = 5.90296e\+20 m .* at most 4.5e\+12 m$"):
+        set_parameter(Parameters(), "orbit.perigee_radius_m", 5.902958103587057e20)
