@@ -84,7 +84,7 @@ def test_soft_tether_limit_is_where_the_build_starts_to_work():
     set_parameter(p, "tether.youngs_modulus_Pa", 1.01 * limit)
     _run_a_few_steps("massless_axial", p)
     set_parameter(p, "tether.youngs_modulus_Pa", 0.99 * limit)
-    with pytest.raises(ParameterError, match=rf"static strain of 1\.0\d* \(at most {MAX_STATIC_STRAIN:g} allowed\)"):
+    with pytest.raises(ParameterError, match=rf"static strain of 1\.0\d* \(the static strain must be at most {MAX_STATIC_STRAIN:g}\)"):
         build("massless_axial", p)
 
 

@@ -89,7 +89,7 @@ def check_tether_holds(p, kappa: float, masses, x0, k_segments, lengths) -> None
     raise ParameterError(
         f"tether.youngs_modulus_Pa = {E:g} Pa is too soft to hold the payloads at the initial spin "
         f"(initial.spin_rate_ratio = {p.initial.spin_rate_ratio:g}, payload.mass_kg = {p.payload.mass_kg:g}, "
-        f"tether.length_m = {p.tether.length_m:g}): {state} (at most {MAX_STATIC_STRAIN:g} allowed); needs {needed}")
+        f"tether.length_m = {p.tether.length_m:g}): {state} (the static strain must be at most {MAX_STATIC_STRAIN:g}); needs {needed}")
 
 
 # The parameters that set each mode of :func:`.modes.default_step`, for the message.
