@@ -26,7 +26,6 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import exudyn as exu
 
 from .errors import MmetError, ParameterError
 from .files import atomic_write, remove_stale_temporaries
@@ -209,9 +208,6 @@ def restore(path, scene, grid) -> Restored:
         raise CheckpointError(f"checkpoint {path} carries the parts {sorted(parts)}, the scene has "
                               f"{sorted(scene.stateful)}")
     restored = _samples(path, payload)                   # before the scene changes: it may fail
-    scene.mbs.systemData.SetSystemState(payload["system_state"], configuration=exu.ConfigurationType.Initial)
-    scene.mbs.systemData.SetSystemState(payload["system_state"], configuration=exu.ConfigurationType.Current)
-    for name, state in parts.items():
-        scene.stateful[name].set_state(state)
+    scene.restore_state(payload["system_state"], parts)
     scene.results_attrs.update(payload["results_attrs"])
     return restored

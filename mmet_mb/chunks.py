@@ -15,7 +15,6 @@ import warnings
 from dataclasses import dataclass
 from typing import Callable
 
-import exudyn as exu
 import numpy as np
 
 from .divergence import first_bad_observable, first_bad_state
@@ -147,10 +146,7 @@ def _snapshot(scene: Scene):
 
 def _restore(scene: Scene, snapshot) -> None:
     system_state, parts, attrs = snapshot
-    for configuration in (exu.ConfigurationType.Initial, exu.ConfigurationType.Current):
-        scene.mbs.systemData.SetSystemState(system_state, configuration=configuration)
-    for name, state in parts.items():
-        scene.stateful[name].set_state(copy.deepcopy(state))
+    scene.restore_state(system_state, {name: copy.deepcopy(state) for name, state in parts.items()})
     scene.results_attrs.clear()
     scene.results_attrs.update(attrs)
 

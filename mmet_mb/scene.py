@@ -20,6 +20,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Callable, Protocol, runtime_checkable
 
+import exudyn as exu
 import numpy as np
 
 from .parameters import Parameters
@@ -239,6 +240,14 @@ class Scene:
         if name in self.stateful:
             raise ValueError(f"scene {self.model} already has a stateful part named {name!r}")
         self.stateful[name] = part
+
+    def restore_state(self, system_state, parts: dict) -> None:
+        """Make ``system_state`` (from ``GetSystemState()``) the initial and the current configuration and
+        give each stateful part its saved state by name: the next solve continues from exactly these numbers."""
+        for configuration in (exu.ConfigurationType.Initial, exu.ConfigurationType.Current):
+            self.mbs.systemData.SetSystemState(system_state, configuration=configuration)
+        for name, state in parts.items():
+            self.stateful[name].set_state(state)
 
     def pre_step(self, mbs, t_end_s: float) -> None:
         """What the simulation does at every step's start: advance the clock, then run the hooks.
