@@ -3,7 +3,8 @@
 Runs alternate (none, flc, fsmc, smc, none, ...) so machine noise hits all alike; CPU time of
 ``simulate`` (another job on the machine inflates wall time, not CPU time), medians of ``--repeats``,
 the overhead as the median of each repeat's ratio to its own uncontrolled run. Also times one control
-instant (measurement + law + reel) in isolation.
+instant (measurement + law + reel) in isolation, with the step's coordinates already read (in a run the
+step integrals read them at every step, and the controller shares that read: Scene.step_coordinates).
 
     python bench/bench_control_loop.py [--orbits 4.01] [--repeats 3]
 """
@@ -34,6 +35,8 @@ def control_instant_us(controller: str, n: int = 2000) -> float:
     p.control.controller = controller
     scene = build("discrete_flexible", p)
     hook = scene.controller
+    # As inside a pre-step, where the step integrals have read the coordinates the controller shares.
+    scene._step_coordinates = scene.step_coordinates()
     c0 = time.process_time()
     for k in range(n):
         hook._control(scene.mbs, float(k), 1.0)

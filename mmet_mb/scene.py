@@ -216,6 +216,8 @@ class Scene:
     assembled: bool = False
     # Python objects Exudyn calls back into (symbolic user functions, force elements): kept alive here.
     keep_alive: list = field(default_factory=list)
+    # (q, q̇) read for the hooks of the present step (step_coordinates): () until read, None outside pre_step.
+    _step_coordinates: tuple | None = field(default=None, repr=False, compare=False)
 
     def node(self, name: str) -> NodeRecord:
         for n in self.nodes:
@@ -261,8 +263,24 @@ class Scene:
         t_s = t_end_s - h
         if self.length_command is not None:
             self.length_command.advance(t_s, h)
+        self._step_coordinates = ()
         for hook in self.hooks.values():
             hook(mbs, t_s, t_end_s)
+        self._step_coordinates = None
+
+    def step_coordinates(self) -> tuple[np.ndarray, np.ndarray]:
+        """(q, q̇), the system's ODE2 coordinates and velocities (without reference values), of the state
+        the pre-step hooks see: read from Exudyn once per step and shared by the hooks (the step
+        integrals and the controller each need them at every step; the two copies cost ~1.4 µs). Read
+        only; outside a pre-step, read afresh at each call."""
+        coordinates = self._step_coordinates
+        if coordinates:
+            return coordinates
+        data = self.mbs.systemData
+        read = (data.GetODE2Coordinates(), data.GetODE2Coordinates_t())
+        if coordinates is not None:
+            self._step_coordinates = read
+        return read
 
     def set_length_command(self, L_m: float, rate_m_s: float = 0.0, t_s: float | None = None) -> None:
         """Set the commanded unstretched sub-span length L(t) = L_m + rate_m_s·(t − t_s), m (from a pre-step hook).

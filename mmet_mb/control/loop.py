@@ -48,11 +48,16 @@ class TrackingReference:
         tau = scene.motor.constant_torque_Nm if scene.motor and scene.motor.constant_torque_Nm is not None else 0.0
         self.spin_acceleration = kappa * tau / self.I_nom   # rad/s²
 
+    def at(self, t):
+        """(ψ_ref, ψ̇_ref) at t (s; a float or an array), rad and rad/s: one call for the control instant."""
+        return (self.psi_in0 + self.omega0 * t + 0.5 * self.spin_acceleration * t * t,
+                self.omega0 + self.spin_acceleration * t)
+
     def psi_ref(self, t):
-        return self.psi_in0 + self.omega0 * t + 0.5 * self.spin_acceleration * t * t
+        return self.at(t)[0]
 
     def psi_ref_dot(self, t):
-        return self.omega0 + self.spin_acceleration * t
+        return self.at(t)[1]
 
     def measure_states(self, states):
         """Inertial spin angle (wrapped) and rate of the hub → payload 1 line at the samples of ``states``."""
@@ -111,13 +116,19 @@ class SpinUpController:
         self.dL_max = control.length_bound_fraction * self.L0
         if not scene.assembled:
             scene.assemble()
-        self.hub_probe = self._probe(scene.hub)
-        self.payload_probes = [self._probe(name) for name in scene.payloads]
-        probes = [self.hub_probe, *self.payload_probes]
-        # Bodies at their nodes' centres (every elastic model): one gather of their coordinates per instant.
-        self._at_node_centres = not any(probe[4].any() for probe in probes)
-        self._index = np.concatenate([probe[0] for probe in probes])
-        self._reference = np.concatenate([probe[1] for probe in probes])
+        # The hub's and payloads' positions are their nodes' (every model with a commanded length): one
+        # gather of their coordinates per instant, hub first.
+        nodes = []
+        for name in (scene.hub, *scene.payloads):
+            body = scene.body(name)
+            if np.any(body.local_position):
+                raise ParameterError(f"control.controller = {control.controller} needs the hub and payloads at "
+                                     f"their nodes' centres; {name} of {scene.model} is off its node's centre")
+            nodes.append(scene.node(body.node_name))
+        self._index = np.concatenate([node.ode2_index[:3] for node in nodes])
+        self._reference = np.concatenate([node.reference[:3] for node in nodes])
+        self._payload_count = len(scene.payloads)
+        self.command = scene.length_command
         self._axes = tuple(tuple(float(x) for x in axis) for axis in (reference.P, reference.Q, reference.normal))
         self.reset()
 
@@ -154,50 +165,17 @@ class SpinUpController:
         self.next_time = (math.floor(t / period + 1e-9) + 1) * period if period > 0 else t
         self._control(mbs, t, period if period > 0 else max(t_end_of_step - t, 1e-12))
 
-    def _measure(self, mbs) -> list[tuple]:
-        """(dx, dy, dz, ḋx, ḋy, ḋz) from the hub to each payload as floats, from the raw coordinates: node
-        outputs, numpy arithmetic on 3-vectors or nested tuples cost several times more per control
-        instant (it runs at every step)."""
-        data = mbs.systemData
-        q, q_t = data.GetODE2Coordinates(), data.GetODE2Coordinates_t()
-        if self._at_node_centres:
-            r = (self._reference + q.take(self._index)).tolist()
-            v = q_t.take(self._index).tolist()
-        else:
-            r, v = [], []
-            for probe in (self.hub_probe, *self.payload_probes):
-                point_r, point_v = self._point(probe, q, q_t)
-                r += point_r.tolist()
-                v += point_v.tolist()
-        hx, hy, hz, hvx, hvy, hvz = r[0], r[1], r[2], v[0], v[1], v[2]
-        return [(r[k] - hx, r[k + 1] - hy, r[k + 2] - hz, v[k] - hvx, v[k + 1] - hvy, v[k + 2] - hvz)
-                for k in range(3, len(r), 3)]
-
-    def _probe(self, body_name: str):
-        """What reading a body's centre needs: its node's coordinate indices and reference, and the offset."""
-        b = self.scene.body(body_name)
-        node = self.scene.node(b.node_name)
-        return node.ode2_index[:3], node.reference[:3], node.ode2_index[3:6], node.reference[3:6], b.local_position
-
-    @staticmethod
-    def _point(probe, q, q_t):
-        idx, ref, rot_idx, rot_ref, local = probe
-        r, v = ref + q[idx], q_t[idx]
-        if local.any():        # a body off its node's centre (rigid models): add the lever arm
-            from ..observables import rotation_matrices
-            R = rotation_matrices((rot_ref + q[rot_idx])[None])[0]
-            arm = R @ local
-            r, v = r + arm, v + R @ np.cross(q_t[rot_idx], local)
-        return r, v
-
     def _control(self, mbs, t: float, dt: float) -> None:
-        # ψ_in and its rate as in observables.plane_angle_and_rate (d projected on the plane, atan2,
-        # (d × ḋ)·n / |d|²), written out on Python floats: a helper call or a tuple per 3-vector costs
-        # ~0.1 µs each, and this runs at every step.
-        ref = self.reference
+        # One gather of the hub's and payloads' coordinates, then ψ_in and its rate as in
+        # observables.plane_angle_and_rate (d projected on the plane, atan2, (d × ḋ)·n / |d|²) written
+        # out on Python floats: a helper call, a numpy operation or a tuple per 3-vector costs ~0.1–0.4 µs
+        # each, and this runs at nearly every step.
+        q, q_t = self.scene.step_coordinates()
+        r = (self._reference + q.take(self._index)).tolist()
+        v = q_t.take(self._index).tolist()
+        hx, hy, hz, hvx, hvy, hvz = r[0], r[1], r[2], v[0], v[1], v[2]
+        dx, dy, dz, vx, vy, vz = r[3] - hx, r[4] - hy, r[5] - hz, v[3] - hvx, v[4] - hvy, v[5] - hvz
         (Px, Py, Pz), (Qx, Qy, Qz), (nx, ny, nz) = self._axes
-        lines = self._measure(mbs)
-        dx, dy, dz, vx, vy, vz = lines[0]
         d_n = dx * nx + dy * ny + dz * nz
         d_dot_n = vx * nx + vy * ny + vz * nz
         px, py, pz = dx - d_n * nx, dy - d_n * ny, dz - d_n * nz                   # d in the plane
@@ -205,27 +183,32 @@ class SpinUpController:
         psi_in = math.atan2(px * Qx + py * Qy + pz * Qz, px * Px + py * Py + pz * Pz)
         rate = (((py * wz - pz * wy) * nx + (pz * wx - px * wz) * ny + (px * wy - py * wx) * nz)
                 / (px * px + py * py + pz * pz))
-        # Continuous e: the wrapped error moves by far less than π between control instants.
-        e = self.e_prev + math.remainder(ref.psi_ref(t) - psi_in - self.e_prev, 2.0 * math.pi)
-        self.e_prev = e
-        ec = ref.psi_ref_dot(t) - rate
         # Radial velocity of the payloads relative to the rigidly spinning frame (in which they sit at a
-        # fixed distance from the hub): d|d|/dt. Not minus the reel rate: the reel's own motion would
-        # then feed back positively into the skyhook term.
+        # fixed distance from the hub): d|d|/dt, averaged over the payloads. Not minus the reel rate: the
+        # reel's own motion would then feed back positively into the skyhook term.
         xi_dot = 0.0
-        for dx, dy, dz, vx, vy, vz in lines:
+        xi_dot += (dx * vx + dy * vy + dz * vz) / math.sqrt(dx * dx + dy * dy + dz * dz)
+        for k in range(6, len(r), 3):
+            dx, dy, dz = r[k] - hx, r[k + 1] - hy, r[k + 2] - hz
+            vx, vy, vz = v[k] - hvx, v[k + 1] - hvy, v[k + 2] - hvz
             xi_dot += (dx * vx + dy * vy + dz * vz) / math.sqrt(dx * dx + dy * dy + dz * dz)
-        xi_dot /= len(lines)
+        xi_dot /= self._payload_count
+        # Continuous e: the wrapped error moves by far less than π between control instants.
+        psi_ref, psi_ref_dot = self.reference.at(t)
+        e = self.e_prev + math.remainder(psi_ref - psi_in - self.e_prev, 2.0 * math.pi)
+        self.e_prev = e
+        ec = psi_ref_dot - rate
         law = self.law
         law.smc.dt = dt                          # V̇ differences s over the actual hold interval
         u, _, (_, s, _, V, V_dot, _, _) = law.evaluate(e, ec, xi_dot)
-        dL_max = self.dL_max
-        dL_target = min(max(u, -dL_max), dL_max)
+        dL_max = self.dL_max                     # the bound and the rate limit, as min(max(·)) but cheaper
+        dL_target = -dL_max if u < -dL_max else (dL_max if u > dL_max else u)
         L_now = self.L_hold + self.rate_hold * (t - self.t_hold)
         rate_limit = self.control.rate_limit_m_s
-        rate_cmd = min(max((self.L0 + dL_target - L_now) / dt, -rate_limit), rate_limit)
+        rate_cmd = (self.L0 + dL_target - L_now) / dt
+        rate_cmd = -rate_limit if rate_cmd < -rate_limit else (rate_limit if rate_cmd > rate_limit else rate_cmd)
         self.L_hold, self.rate_hold, self.t_hold = L_now, rate_cmd, t
-        self.scene.length_command.set(L_now, rate_cmd, t)
+        self.command.set(L_now, rate_cmd, t)
         self._rows.append((t, e, ec, dL_target, s, V, V_dot, L_now, rate_cmd))
 
     def observable(self, states) -> dict:

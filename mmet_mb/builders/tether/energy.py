@@ -64,8 +64,7 @@ class StepIntegrals:
 
     def __call__(self, mbs, t_s: float, t_end_s: float) -> None:
         """Pre-step hook: keep the state at the step's start."""
-        data = mbs.systemData
-        self._steps.append((t_s, data.GetODE2Coordinates(), data.GetODE2Coordinates_t()))
+        self._steps.append((t_s, *self.scene.step_coordinates()))
 
     def get_state(self) -> dict:
         return dict(E_diss=self.E_diss, W_reel=self.W_reel, W_motor=self.W_motor)
