@@ -117,3 +117,48 @@ def test_mmet_centre_of_mass_precesses_like_a_point():
           f"{theory[1]:.6e} rad/s (without J2: {without[0]:.3e}, {without[1]:.3e})")
     assert measured[0] == pytest.approx(theory[0], rel=0.02)
     assert measured[1] == pytest.approx(theory[1], rel=0.02)
+
+
+def j2_acceleration_written_out(r, mu, J2, R):
+    """Vallado (2013) eq. 8-41's J2 acceleration, component by component, m/s² (points (n, 3))."""
+    x, y, z = r[:, 0], r[:, 1], r[:, 2]
+    rn = np.linalg.norm(r, axis=1)
+    k = -1.5 * J2 * mu * R**2 / rn**5
+    return np.stack([k * x * (1 - 5 * z**2 / rn**2), k * y * (1 - 5 * z**2 / rn**2), k * z * (3 - 5 * z**2 / rn**2)], axis=1)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_rigid_j2_set_carries_the_bodies_j2_force_and_torque(seed):
+    """rigid_mmet's J2 set (3 of its gravity points, reweighted: pieces.j2_points) against the J2 force and
+    the J2 part of the gravity-gradient torque summed over its 13 bodies (tether mass points, payloads,
+    motor; cylinders as points: their own second moments are 1e-10 of the tether's), at a random attitude
+    about the CoM. Both sets have the body's mass, centre of mass and second moments, so they differ at the
+    next order, (d/r)² ≈ 5e-5 of the J2 terms: bound 1e-3 for the torque, 1e-6 for the force (its
+    quadrupole part is itself (d/r)² of it). J2 costs no extra connector: its 3 symbolic connectors
+    replace the 3 native ones at the same points."""
+    from scipy.spatial.transform import Rotation
+    from mmet_mb.simulation import current_states
+    p = j2_params(40.0)
+    scene = build("rigid_mmet", p)
+    mu, J2, R = p.orbit.mu, p.environment.j2_coefficient, p.environment.j2_reference_radius_m
+    states = current_states(scene, 0.0)
+    r0 = states.position["tether"][0]
+    attitude = Rotation.random(random_state=seed).as_matrix() @ states.rotation["tether"][0]
+
+    def force_and_torque(local_points, masses):
+        arms = np.asarray(local_points, float) @ attitude.T
+        forces = np.asarray(masses, float)[:, None] * j2_acceleration_written_out(r0 + arms, mu, J2, R)
+        return forces.sum(axis=0), np.cross(arms, forces).sum(axis=0)
+
+    bodies_F, bodies_tau = force_and_torque([b.local_position for b in scene.bodies], [b.mass_kg for b in scene.bodies])
+    (name, points, masses), = scene.environment["j2_sets"]
+    set_F, set_tau = force_and_torque(points, masses)
+    gg = 3 * mu / np.linalg.norm(r0) ** 3 * scene.nodes[0].inertia_local.max()     # gravity-gradient torque scale
+    print(f"J2 force {bodies_F} N (set {set_F}); J2 torque {bodies_tau} N m (set {set_tau}; "
+          f"gravity-gradient scale {gg:.3e} N m)")
+    assert len(points) == 3
+    np.testing.assert_allclose(set_F, bodies_F, rtol=0, atol=1e-6 * np.linalg.norm(bodies_F))
+    np.testing.assert_allclose(set_tau, bodies_tau, rtol=0, atol=1e-3 * np.linalg.norm(bodies_tau))
+    kinds = [scene.mbs.GetObject(k) for k in range(scene.mbs.systemData.NumberOfObjects())]
+    assert sum(o["objectType"] == "ConnectorCartesianSpringDamper" for o in kinds) == 3
+    assert sum(o["objectType"] == "ConnectorGravity" and not o["activeConnector"] for o in kinds) == 3

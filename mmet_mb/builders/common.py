@@ -66,7 +66,7 @@ def add_rigid_node(scene: Scene, name: str, frame: InitialFrame, local_position,
     for pos, m in zip(positions, masses):
         if m <= 0.0:
             continue
-        marker = _position_marker(mbs, body, node, pos)
+        marker = position_marker(mbs, body, node, pos)
         add_gravity_connector(mbs, scene.earth_marker, marker, float(m), scene.params.orbit.mu)
     record = NodeRecord(name, node, body, "rigid", mass_kg, np.asarray(inertia_local, float),
                         np.asarray(positions, float), np.asarray(masses, float))
@@ -74,7 +74,7 @@ def add_rigid_node(scene: Scene, name: str, frame: InitialFrame, local_position,
     return record
 
 
-def _position_marker(mbs, body: int, node: int, local_position) -> int:
+def position_marker(mbs, body: int, node: int, local_position) -> int:
     """A position marker on a rigid body: the node's own position when the point is the centre of mass
     (the same point, but without the rotation part of the marker's Jacobian, which Exudyn would otherwise
     evaluate on every call), else the body-fixed point."""

@@ -6,7 +6,9 @@ the force from the state it sees; as an Exudyn *symbolic* user function it runs 
 
 * :func:`add_position_force` — ``ObjectConnectorCartesianSpringDamper`` from the Earth's centre to a
   position marker: it sees the marker's ECI position and velocity and returns −F (measured: the connector
-  applies minus the returned vector to its second marker).
+  applies minus the returned vector to its second marker). At a node's centre the marker is the node's
+  own (builders.common.position_marker, as for the native gravity connectors): a body-fixed marker costs
+  about 0.3 µs more per evaluation, its rotation Jacobian, measured on 13 rotation-vector bodies.
 * :func:`add_body_frame_force` — ``ObjectConnectorRigidBodySpringDamper`` from a body's rigid marker at
   its node (marker 0) to the Earth's centre (marker 1), non-intrinsic. It sees, in the body frame
   (measured on a rotated, moving, spinning body): displacement −Rᵀr, velocity −Rᵀv, angular velocity
@@ -25,18 +27,20 @@ from __future__ import annotations
 import numpy as np
 from exudyn.advancedUtilities import CreateSymbolicUserFunction
 from exudyn.itemInterface import (
-    MarkerBodyPosition, MarkerBodyRigid, ObjectConnectorCartesianSpringDamper, ObjectConnectorRigidBodySpringDamper,
+    MarkerBodyRigid, ObjectConnectorCartesianSpringDamper, ObjectConnectorRigidBodySpringDamper,
     ObjectGenericODE2, ObjectGround, VObjectConnectorCartesianSpringDamper, VObjectConnectorRigidBodySpringDamper,
     VObjectGenericODE2,
 )
 
+from ..builders.common import position_marker
 from .ops import _esym
 
 
-def add_position_force(scene, body: int, local_position, force_law, keep: list) -> int:
-    """A connector applying ``force_law(r, v)`` (a symbolic 3-vector, N) at a point of ``body``."""
+def add_position_force(scene, node, local_position, force_law, keep: list) -> int:
+    """A connector applying ``force_law(r, v)`` (a symbolic 3-vector, N) at a point of ``node`` (a
+    :class:`~mmet_mb.scene.NodeRecord`; the point in its body frame, m)."""
     mbs = scene.mbs
-    marker = mbs.AddMarker(MarkerBodyPosition(bodyNumber=body, localPosition=[float(v) for v in local_position]))
+    marker = position_marker(mbs, node.body, node.node, local_position)
     item = mbs.AddObject(ObjectConnectorCartesianSpringDamper(
         markerNumbers=[scene.earth_marker, marker], stiffness=[0.0] * 3, damping=[0.0] * 3,
         visualization=VObjectConnectorCartesianSpringDamper(show=False)))

@@ -4,9 +4,10 @@
 are off (no item, no observable: results stay bit-identical). Otherwise it adds, after the builder:
 
 * J2: one symbolic Cartesian connector per J2 point of every node (:mod:`.pieces`, :mod:`.connectors`).
-  Where the builder's native point-mass connector pulls the same mass at the same point, that one is
-  switched off (``activeConnector``) and the symbolic connector applies the point-mass field and J2
-  together (one item instead of two; the point-mass part is the same formula, to round-off);
+  Where the builder has a native point-mass connector at the same point, that one is switched off
+  (``activeConnector``) and the symbolic connector applies its point-mass field and J2 together (one
+  item instead of two; the point-mass part is the same formula, to round-off). The J2 points are gravity
+  points wherever possible (pieces.j2_points), so J2 adds no connector, only a dearer law;
 * drag: one symbolic connector per node that has drag pieces: on a rigid node a body-frame rigid-body
   connector with all its pieces as force and moment about the node (:func:`.connectors.add_body_frame_force`),
   on a point node a Cartesian one;
@@ -20,15 +21,13 @@ with numpy (:mod:`.ops`).
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from .atmosphere import density_at_radius, exponential_density
 from .connectors import add_body_frame_force, add_nodes_force, add_position_force, distance_from_centre
 from .drag import (crossflow_drag_along_chord, crossflow_drag_terms, cylinder_drag_terms, force_from_terms, norm,
                    point_drag_terms, relative_wind, times)
-from .j2 import gravity_with_j2_acceleration, j2_acceleration, j2_potential_energy
+from .j2 import gravity_and_j2_force, j2_acceleration, j2_potential_energy
 from .ops import NUMPY, SYMBOLIC
 from .pieces import DragPiece, drag_pieces, j2_points
 
@@ -120,16 +119,17 @@ def install_environment(scene) -> None:
             record["j2_sets"].append((node.name, positions, masses))
             for position, mass in zip(positions, masses):
                 items = natives.get(_point_key(node.body, position), [])
-                if items and math.isclose(sum(m for _, m in items), mass, rel_tol=1e-12):
-                    # the same mass at the same point: one symbolic connector for the point-mass field and J2
-                    for item, _ in items:
-                        scene.mbs.SetObjectParameter(item, "activeConnector", False)
-                    law = gravity_with_j2_acceleration
-                else:
-                    law = j2_acceleration
-                def force(r, v, m=float(mass), law=law):
-                    return m * law(r, mu, j2, radius, SYMBOLIC)
-                add_position_force(scene, node.body, position, force, keep)
+                # a native point-mass connector at the same point: switched off, and one symbolic connector
+                # applies its field and J2 (the masses may differ: pieces.j2_points reweights)
+                for item, _ in items:
+                    scene.mbs.SetObjectParameter(item, "activeConnector", False)
+                gravity_mass = sum(m for _, m in items)
+
+                def force(r, v, gravity_mass=gravity_mass, j2_mass=float(mass)):
+                    if gravity_mass == 0.0:
+                        return j2_mass * j2_acceleration(r, mu, j2, radius, SYMBOLIC)
+                    return gravity_and_j2_force(r, gravity_mass, j2_mass, mu, j2, radius, SYMBOLIC)
+                add_position_force(scene, node, position, force, keep)
     if env.drag:
         from ..simulation import current_states
         pieces = drag_pieces(scene, current_states(scene, 0.0))
@@ -166,7 +166,7 @@ def _add_node_drag(scene, node, pieces: list[DragPiece], keep: list) -> None:
 
         def law(r, v, piece=piece):
             return piece_drag_force(piece, r, v, None, None, p, SYMBOLIC, distance=lambda rho: distance_from_centre(r))
-        add_position_force(scene, node.body, piece.local_position, law, keep)
+        add_position_force(scene, node, piece.local_position, law, keep)
 
 
 def _add_chord_drag(scene, pieces: list[DragPiece], keep: list) -> None:

@@ -26,13 +26,14 @@ NUMPY = SimpleNamespace(
     name="numpy", sqrt=np.sqrt, exp=np.exp, abs=np.abs, sin=np.sin, cos=np.cos,
     where=np.where, const=float, square=np.square, pow=np.power,
     vector=lambda components: np.stack(np.broadcast_arrays(*components)),   # (3, n), or (3,) of numbers
-    norm=lambda v: np.sqrt(np.sum(np.square(v), axis=0)))                 # of a (3, n) vector
+    norm=lambda v: np.sqrt(np.sum(np.square(v), axis=0)),                 # of a (3, n) vector
+    dot=lambda a, b: np.sum(a * b, axis=0))
 
 SYMBOLIC = SimpleNamespace(
     # IfThenElse needs symbolic operands: constants are wrapped with const (esym.Real).
     name="symbolic", sqrt=_esym.sqrt, exp=_esym.exp, abs=_esym.abs, sin=_esym.sin, cos=_esym.cos,
     where=_esym.IfThenElse, const=_esym.Real, square=lambda x: _esym.pow(x, 2.0), pow=_esym.pow,
     vector=lambda components: _esym.Vector(list(components)),
-    norm=lambda v: v.NormL2())
+    norm=lambda v: v.NormL2(), dot=lambda a, b: a * b)   # a symbolic vector times a vector: the dot product
 
 __all__ = ["NUMPY", "SYMBOLIC"]

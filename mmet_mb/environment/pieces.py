@@ -1,11 +1,17 @@
 """Where the environment acts on a scene: J2 points per node and drag pieces per body and tether segment.
 
-* **J2 points.** A point node is its own J2 point. A rigid node uses its gravity points, or, when they
-  are more than twice as many, the principal set of its own mass and inertia (mmet_mb.gravity): both
-  reproduce mass, centre of mass and inertia, so the J2 force and the J2 part of the gravity-gradient
-  torque are exact to quadrupole order, as the central gravity-gradient torque is. Principal pairs with
-  a negligible second moment (below ``NEGLIGIBLE_SECOND_MOMENT`` of the largest) join the centre point:
-  rigid_mmet's node (33 part points) costs 3 J2 connectors.
+* **J2 points.** A point node is its own J2 point. A rigid node's J2 set must reproduce its mass, centre
+  of mass and second moments, so that the J2 force and the J2 part of the gravity-gradient torque are
+  exact to quadrupole order, as the central gravity-gradient torque is. The cheapest such set is taken
+  from its own gravity points, reweighted: the centre and, on each principal axis with a non-negligible
+  second moment S (at least ``NEGLIGIBLE_SECOND_MOMENT`` of the largest), the outermost gravity pair ±d
+  with mass S/(2d²) each; the centre takes the rest of the mass. At a gravity point J2 replaces the
+  native connector by one symbolic one (install.py), a dearer law but no extra item. rigid_mmet's node
+  (7 gravity points) has 3 J2 points: its centre and its outermost axis pair. Only the fourth and higher
+  moments differ from the body's (a J2 torque error of order (d/r)², 1e-4, tests/test_environment_j2.py).
+  A node whose gravity points lie off its principal axes falls back to its gravity points with their
+  own masses, or, when they are more than twice as many, to the principal set of its mass and inertia
+  (mmet_mb.gravity), whose negligible pairs join the centre.
 * **Drag pieces**, each at a point fixed in a node's frame:
   - a cylinder body: its silhouette area against the wind (on a rigid node, from the node's attitude);
   - a point body that stands for a payload or the motor facility (the dumbbell models, point_mass):
@@ -57,22 +63,20 @@ class DragPiece:
         return bool(self.cylinders or self.tether_halves)
 
 
-# A principal pair whose second moment is below this fraction of the largest one is merged into the centre
-# point: its share of the J2 gravity-gradient torque is that fraction of the largest share (1e-9 for
-# rigid_mmet's cylinders against its 100 km tether), and each pair costs two connectors.
+# A principal axis whose second moment is below this fraction of the largest one gets no J2 pair (its mass
+# joins the centre): its share of the J2 gravity-gradient torque is that fraction of the largest share
+# (2e-10 for rigid_mmet's cylinders against its 100 km tether), and each pair costs two connectors.
 NEGLIGIBLE_SECOND_MOMENT = 1e-6
 
 
 def j2_points(node):
-    """(positions (k, 3) in the node frame, masses (k,)) at which a node feels J2.
-
-    The node's own gravity points when there are at most twice as many as in its reduced principal set:
-    at its own gravity points J2 replaces the native point-mass connectors (install.py), which costs
-    about half a connector each; every point of the principal set costs a whole one.
-    """
+    """(positions (k, 3) in the node frame, masses (k,)) at which a node feels J2 (module doc)."""
     positions, masses = np.asarray(node.gravity_points_local, float), np.asarray(node.gravity_masses_kg, float)
     if node.kind != "rigid" or len(masses) <= 1:
         return positions, masses
+    reweighted = _reweighted_gravity_points(positions, masses)
+    if reweighted is not None:
+        return reweighted
     principal, principal_masses = gravity_points(node.mass_kg, node.inertia_local)   # the last point is the centre
     second = principal_masses * np.einsum("ki,ki->k", principal, principal)
     keep = second >= NEGLIGIBLE_SECOND_MOMENT * second.max()
@@ -82,6 +86,41 @@ def j2_points(node):
     principal_masses = principal_masses.copy()
     principal_masses[-1] += principal_masses[~keep].sum()
     return principal[keep], principal_masses[keep]
+
+
+def _reweighted_gravity_points(positions: np.ndarray, masses: np.ndarray):
+    """The centre and the outermost gravity pair on each principal axis that carries a second moment, with
+    the masses that keep mass and second moments (module doc); None if the gravity points do not allow it
+    (first or cross moments, or an axis without a mirrored pair) or it would not have fewer points."""
+    total = masses.sum()
+    second = np.einsum("k,ki,kj->ij", masses, positions, positions)
+    extent = np.abs(positions).max()
+    largest = second.diagonal().max()
+    cross = second - np.diag(second.diagonal())
+    if np.abs(masses @ positions).max() > 1e-12 * total * extent or np.abs(cross).max() > NEGLIGIBLE_SECOND_MOMENT * largest:
+        return None
+    chosen, chosen_masses = [], []
+    for axis in range(3):
+        if second[axis, axis] < NEGLIGIBLE_SECOND_MOMENT * largest:
+            continue
+        on_axis = np.abs(np.delete(positions, axis, axis=1)).max(axis=1) <= 1e-12 * extent
+        offsets = positions[on_axis, axis]
+        mirrored = [d for d in offsets if d > 0.0 and np.any(np.abs(offsets + d) <= 1e-12 * extent)]
+        if not mirrored:
+            return None
+        d = max(mirrored)
+        for sign in (1.0, -1.0):
+            chosen.append(sign * d * np.eye(3)[axis])
+            chosen_masses.append(second[axis, axis] / (2.0 * d * d))
+    centre = total - sum(chosen_masses)
+    if centre < -1e-12 * total:
+        return None
+    if centre > 1e-12 * total:
+        chosen.append(np.zeros(3))
+        chosen_masses.append(centre)
+    if len(chosen) >= len(masses):
+        return None
+    return np.array(chosen), np.array(chosen_masses)
 
 
 def drag_pieces(scene, states0) -> list[DragPiece]:
