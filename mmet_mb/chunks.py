@@ -62,7 +62,11 @@ class Recorder:
         self.step += 1
         if self.step % self.every:
             return True
-        return not (self.stop.requested or self.step == self.stop_at_step)
+        return not self.ended()
+
+    def ended(self) -> bool:
+        """Whether the solve is to end (or ended) at this sample: a stop request, or the re-run's last row."""
+        return self.stop.requested or self.step == self.stop_at_step
 
 
 @dataclass
@@ -78,22 +82,27 @@ class Chunk:
     stop: Stop | None = None   # a stop check's verdict at the chunk's last kept sample
 
 
-def run_chunk(scene: Scene, recorder: Recorder, grid, k0: int, solve: Callable[[int, float, float], str | None]) -> Chunk:
+def run_chunk(scene: Scene, recorder: Recorder, grid, k0: int, solve: Callable[[int, float, float], str | None],
+              k_limit: int | None = None) -> Chunk:
     """Integrate the chunk that starts at sample k0; keep only the samples before the first bad one.
 
+    The chunk is ``grid.check_samples`` long, or ends at the first solve segment (``grid.chunk_samples``,
+    one Exudyn solve each) that reaches ``k_limit`` (the next checkpoint). The segments are the same
+    whatever the chunk's length, so the checks' interval does not change a bit of the integration.
     A bad sample (or a solver failure) makes the chunk run again from its start up to the last good
     sample, so that every part's per-step record (energy integrals, controller log) ends there too.
     A stop request ends the chunk early, at a sample.
     """
     times = grid.sample_times
     last = len(times) - 1
-    k1 = min(k0 + grid.chunk_samples, last)
+    segment = grid.chunk_samples
+    target = k0 + grid.check_samples if k_limit is None else min(k0 + grid.check_samples, k_limit)
+    k1 = min(k0 + segment * max(1, math.ceil((target - k0) / segment)), last)
     partial_interval = k1 == last and grid.final_partial_s > 0
     if partial_interval and k1 - 1 > k0:   # finish the whole samples first, then the short interval
         k1, partial_interval = k1 - 1, False
-    n_steps = (max(1, math.ceil(grid.final_partial_s / grid.step_s - 1e-9)) if partial_interval
-               else (k1 - k0) * grid.steps_per_sample)
-    every = n_steps if partial_interval else grid.steps_per_sample
+    partial_steps = max(1, math.ceil(grid.final_partial_s / grid.step_s - 1e-9)) if partial_interval else 0
+    every = partial_steps if partial_interval else grid.steps_per_sample
     first_new = 1 if k0 else 0
     snapshot = _snapshot(scene)
     stop_at_row, diverged = None, ""
@@ -102,7 +111,7 @@ def run_chunk(scene: Scene, recorder: Recorder, grid, k0: int, solve: Callable[[
         if stop_at_row == 0:
             error, rows = None, 0                               # nothing to integrate: row 0 is the start
         else:
-            error = solve(n_steps, times[k0], times[k1])
+            error = _solve_segments(solve, recorder, times, k0, k1, segment, partial_steps)
             rows = recorder.last_row if error else recorder.step // every
             if not error:
                 recorder.store(rows)
@@ -136,6 +145,24 @@ def run_chunk(scene: Scene, recorder: Recorder, grid, k0: int, solve: Callable[[
             return Chunk(k0, k1, 0, slice(0, 0), {}, diverged)
         _restore(scene, snapshot)
         stop_at_row = good
+
+
+def _solve_segments(solve, recorder: Recorder, times, k0: int, k1: int, segment: int, partial_steps: int):
+    """Solve [k0, k1] in segments of ``segment`` samples from k0 (the short final interval: one solve of
+    ``partial_steps``); stop at a failure (its reason) or where the recorder ended a solve."""
+    if partial_steps:
+        return solve(partial_steps, times[k0], times[k1])
+    start = k0
+    while start < k1:
+        end = min(start + segment, k1)
+        error = solve((end - start) * recorder.every, times[start], times[end])
+        if error or recorder.ended():
+            return error
+        # Exudyn may close a solve with one more, round-off step to reach its end time exactly: the
+        # next segment's steps count from the planned ones, so that its samples land on their rows.
+        recorder.step = (end - k0) * recorder.every
+        start = end
+    return None
 
 
 def _snapshot(scene: Scene):

@@ -179,7 +179,7 @@ class SolverParams:
     max_step_s: float = _p(0.0, "s", 0, None, doc="0 = the model's default; the step divides the sample interval")
     samples_per_orbit: int = _p(400, "1", 4, 100000)
     pose_samples_per_orbit: int = _p(100, "1", 1, 100000, doc="coarser grid for body poses; divides samples_per_orbit")
-    chunks_per_orbit: int = _p(5, "1", 1, 100000, doc="integration chunks: progress, divergence checks, checkpoints, streaming")
+    chunks_per_orbit: int = _p(5, "1", 1, 100000, doc="integration chunks (one solve each): progress, divergence checks, checkpoints, streaming")
 
 
 @dataclass

@@ -14,8 +14,11 @@ their stator-mode bearing at the same 0.8 of the limit. RK67 at T/400 (BENCHMARK
 than RK44 once ψ̇·h passes 1.3 rad, and it amplifies undamped oscillations, which RK44 damps.
 
 Integration runs in chunks (``solver.chunks_per_orbit``) of whole samples: between chunks the run
-checks for divergence, updates the progress bar, streams to ``on_chunk`` and can stop cleanly. Inside a
-chunk a pre-step function records the system coordinates at each sample and calls
+checks for divergence, updates the progress bar, streams to ``on_chunk``, writes checkpoints and can
+stop cleanly. A scene whose chunks are cheap (``Scene.check_interval_orbits``: the rigid models) joins
+several chunks' solves into one chunk of checks unless a caller streams (``on_chunk``); each solve
+stays the same, so the results do too.
+Inside a chunk a pre-step function records the system coordinates at each sample and calls
 :meth:`Scene.pre_step` (the clock, then the named hooks); :mod:`mmet_mb.chunks` runs one chunk.
 """
 
@@ -23,7 +26,7 @@ from __future__ import annotations
 
 import functools
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -51,8 +54,9 @@ class TimeGrid:
     n_full_samples: int          # samples at k·Δ, k = 0 … n_full_samples − 1
     final_partial_s: float       # > 0: one more sample at end_time_s after a shorter interval
     pose_every: int              # every pose_every-th sample carries poses
-    chunk_samples: int
+    chunk_samples: int           # one Exudyn solve (a segment): the integration's bits depend on it
     samples_per_orbit: int
+    check_samples: int = 0       # a chunk's length: checks, progress, streaming (a multiple of chunk_samples)
 
     @property
     def step_s(self) -> float:
@@ -82,7 +86,9 @@ def plan_time_grid(scene: Scene, orbits: float, max_step_s: float | None = None)
         partial = 0.0
     pose_every = p.solver.samples_per_orbit // p.solver.pose_samples_per_orbit
     chunk = max(1, round(p.solver.samples_per_orbit / p.solver.chunks_per_orbit))
-    return TimeGrid(end, dt_sample, steps, k_last + 1, partial, pose_every, chunk, p.solver.samples_per_orbit)
+    check = chunk * max(1, math.ceil(scene.check_interval_orbits * p.solver.samples_per_orbit / chunk - 1e-9))
+    return TimeGrid(end, dt_sample, steps, k_last + 1, partial, pose_every, chunk, p.solver.samples_per_orbit,
+                    check)
 
 
 def solver_settings(step_count: int, start: float, end: float, options: dict | None = None) -> exu.SimulationSettings:
@@ -141,6 +147,8 @@ def simulate(scene: Scene, orbits: float = 4.01, *, max_step_s: float | None = N
     if not scene.assembled or not scene.mbs.systemIsConsistent:   # e.g. the user added items
         scene.assemble()
     grid = plan_time_grid(scene, orbits, max_step_s)
+    if on_chunk is not None:   # a caller (a live viewer, a release search) sees every chunk as it comes
+        grid = replace(grid, check_samples=grid.chunk_samples)
     mbs = scene.mbs
     times = grid.sample_times
     run, writer = _RunState(), None
@@ -161,7 +169,8 @@ def simulate(scene: Scene, orbits: float = 4.01, *, max_step_s: float | None = N
             while run.k0 < len(times) - 1 and not stop.requested:
                 k0 = run.k0
                 chunk = run_chunk(scene, recorder, grid, k0,
-                                  lambda n, t0, t1: _solve_chunk(mbs, n, t0, t1, scene.solver_options))
+                                  lambda n, t0, t1: _solve_chunk(mbs, n, t0, t1, scene.solver_options),
+                                  next_checkpoint)
                 end = chunk.stop
                 if chunk.rows:
                     index = np.arange(k0, chunk.k1 + 1)[chunk.new]

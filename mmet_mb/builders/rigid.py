@@ -36,6 +36,10 @@ Z = np.array([0.0, 0.0, 1.0])
 # (BENCHMARKS.md, where RK67 at T/400 is measured too and why it is not used).
 RIGID_MAX_STEP_S = 10.0
 
+# A rigid model's chunk (1/5 orbit) integrates in ≈ 2 ms and its checks and observables take ≈ 1 ms more
+# (BENCHMARKS.md): check once per orbit, so a live viewer still gets an update every ≈ 10 ms of CPU.
+RIGID_CHECK_INTERVAL_ORBITS = 1.0
+
 # A line of point masses has no inertia about the line; the rigid body needs a regular mass matrix.
 # Nothing ever torques that axis (every mass is on it, and I_y = I_z), so this value has no effect.
 DUMBBELL_AXIAL_INERTIA_FRACTION = 1e-6
@@ -145,6 +149,7 @@ def _build_rigid(model, p: Parameters, *, motor_mass, cylinders, tube, motor, to
             scene.bodies.append(BodyRecord("stator", "stator", np.zeros(3), np.eye(3), scene.node("stator").mass_kg,
                                            "cylinder", r_M, 0.5 * p.motor.length_m, Z.copy()))
     scene.default_max_step_s = RIGID_MAX_STEP_S
+    scene.check_interval_orbits = RIGID_CHECK_INTERVAL_ORBITS
     if stator_mode:   # the penalty bearing is the models' one oscillator: keep it at ≤ 0.8 of RK44's limit
         omega_bearing = 2.0 * math.pi * p.motor.bearing_frequency_Hz
         scene.default_max_step_s = min(RIGID_MAX_STEP_S, STEP_FRACTION * RK44_STABILITY / omega_bearing)
