@@ -7,7 +7,7 @@ import math
 import numpy as np
 import exudyn as exu
 from exudyn.itemInterface import (
-    MarkerBodyPosition, MarkerBodyRigid, MarkerNodePosition, ObjectGround, LoadTorqueVector,
+    LoadCoordinate, MarkerBodyPosition, MarkerNodeCoordinate, MarkerNodePosition, ObjectGround,
     ObjectConnectorCartesianSpringDamper, VObjectConnectorCartesianSpringDamper,
 )
 from exudyn.utilities import RigidBodyInertia
@@ -126,6 +126,11 @@ def point_part(mass_kg, position):
     return (mass_kg, position, np.zeros((3, 3)), (np.zeros((1, 3)), np.array([mass_kg])))
 
 
+# The rotation-vector node's ODE2 coordinates: position x, y, z, then the rotation; its velocity
+# coordinates are the velocity and the body-frame angular velocity, so index 5 is the local ω_z.
+LOCAL_OMEGA_Z = 5
+
+
 def add_motor(scene: Scene, rotor: NodeRecord, frame: InitialFrame, torque_function=None) -> None:
     """The motor torque about the rotor's spin axis (local z), reacted outside or by a stator body.
 
@@ -138,18 +143,21 @@ def add_motor(scene: Scene, rotor: NodeRecord, frame: InitialFrame, torque_funct
     tau = p.motor.torque_Nm
     torque = torque_function if torque_function is not None else (lambda t, omega_rel: tau)
     constant = None if torque_function is not None else tau
-    rotor_marker = mbs.AddMarker(MarkerBodyRigid(bodyNumber=rotor.body, localPosition=[0.0, 0.0, 0.0]))
     if p.motor.reaction == "external":
+        # A torque about the rotor's local z is the generalised force on its node's local ω_z coordinate
+        # (a Lie-group rotation-vector node's velocity coordinates are the body-frame angular velocity):
+        # one coordinate load, ≈ 1 µs per RK44 step cheaper than a body-fixed torque vector on a body
+        # marker, which Exudyn turns to the world frame and back (BENCHMARKS.md, rigid models' cost).
+        spin = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=rotor.node, coordinate=LOCAL_OMEGA_Z))
         if constant is not None:
-            mbs.AddLoad(LoadTorqueVector(markerNumber=rotor_marker, loadVector=[0.0, 0.0, constant], bodyFixed=True))
+            mbs.AddLoad(LoadCoordinate(markerNumber=spin, load=constant))
         else:
             node = rotor.node
 
             def motor_torque(mbs_, t, load):
                 omega_z = mbs_.GetNodeOutput(node, exu.OutputVariableType.AngularVelocityLocal)[2]
-                return [0.0, 0.0, float(torque(t, omega_z))]
-            mbs.AddLoad(LoadTorqueVector(markerNumber=rotor_marker, loadVector=[0.0, 0.0, 0.0], bodyFixed=True,
-                                         loadVectorUserFunction=motor_torque))
+                return float(torque(t, omega_z))
+            mbs.AddLoad(LoadCoordinate(markerNumber=spin, load=0.0, loadUserFunction=motor_torque))
         scene.motor = MotorRecord("external", rotor.name, None, torque, constant)
         return
     stator = _add_stator(scene, rotor, frame)
