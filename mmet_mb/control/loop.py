@@ -116,8 +116,11 @@ class SpinUpController:
         self.dL_max = control.length_bound_fraction * self.L0
         if not scene.assembled:
             scene.assemble()
-        # The hub's and payloads' positions are their nodes' (every model with a commanded length): one
-        # gather of their coordinates per instant, hub first.
+        # The hub's and the two payloads' positions are their nodes' (every model with a commanded length):
+        # one gather of their coordinates per instant, hub first.
+        if len(scene.payloads) != 2:
+            raise ParameterError(f"control.controller = {control.controller} needs a model with two payloads, "
+                                 f"not {scene.model} ({len(scene.payloads)})")
         nodes = []
         for name in (scene.hub, *scene.payloads):
             body = scene.body(name)
@@ -127,9 +130,8 @@ class SpinUpController:
             nodes.append(scene.node(body.node_name))
         self._index = np.concatenate([node.ode2_index[:3] for node in nodes])
         self._reference = np.concatenate([node.reference[:3] for node in nodes])
-        self._payload_count = len(scene.payloads)
         self.command = scene.length_command
-        self._axes = tuple(tuple(float(x) for x in axis) for axis in (reference.P, reference.Q, reference.normal))
+        self._axes = tuple(float(x) for axis in (reference.P, reference.Q, reference.normal) for x in axis)
         self.reset()
 
     def reset(self) -> None:
@@ -171,11 +173,10 @@ class SpinUpController:
         # out on Python floats: a helper call, a numpy operation or a tuple per 3-vector costs ~0.1–0.4 µs
         # each, and this runs at nearly every step.
         q, q_t = self.scene.step_coordinates()
-        r = (self._reference + q.take(self._index)).tolist()
-        v = q_t.take(self._index).tolist()
-        hx, hy, hz, hvx, hvy, hvz = r[0], r[1], r[2], v[0], v[1], v[2]
-        dx, dy, dz, vx, vy, vz = r[3] - hx, r[4] - hy, r[5] - hz, v[3] - hvx, v[4] - hvy, v[5] - hvz
-        (Px, Py, Pz), (Qx, Qy, Qz), (nx, ny, nz) = self._axes
+        hx, hy, hz, ax, ay, az, bx, by, bz = (self._reference + q.take(self._index)).tolist()
+        hvx, hvy, hvz, avx, avy, avz, bvx, bvy, bvz = q_t.take(self._index).tolist()
+        dx, dy, dz, vx, vy, vz = ax - hx, ay - hy, az - hz, avx - hvx, avy - hvy, avz - hvz    # hub → payload 1
+        Px, Py, Pz, Qx, Qy, Qz, nx, ny, nz = self._axes
         d_n = dx * nx + dy * ny + dz * nz
         d_dot_n = vx * nx + vy * ny + vz * nz
         px, py, pz = dx - d_n * nx, dy - d_n * ny, dz - d_n * nz                   # d in the plane
@@ -184,15 +185,13 @@ class SpinUpController:
         rate = (((py * wz - pz * wy) * nx + (pz * wx - px * wz) * ny + (px * wy - py * wx) * nz)
                 / (px * px + py * py + pz * pz))
         # Radial velocity of the payloads relative to the rigidly spinning frame (in which they sit at a
-        # fixed distance from the hub): d|d|/dt, averaged over the payloads. Not minus the reel rate: the
-        # reel's own motion would then feed back positively into the skyhook term.
+        # fixed distance from the hub): d|d|/dt, the mean of the two payloads'. Not minus the reel rate:
+        # the reel's own motion would then feed back positively into the skyhook term.
         xi_dot = 0.0
         xi_dot += (dx * vx + dy * vy + dz * vz) / math.sqrt(dx * dx + dy * dy + dz * dz)
-        for k in range(6, len(r), 3):
-            dx, dy, dz = r[k] - hx, r[k + 1] - hy, r[k + 2] - hz
-            vx, vy, vz = v[k] - hvx, v[k + 1] - hvy, v[k + 2] - hvz
-            xi_dot += (dx * vx + dy * vy + dz * vz) / math.sqrt(dx * dx + dy * dy + dz * dz)
-        xi_dot /= self._payload_count
+        dx, dy, dz, vx, vy, vz = bx - hx, by - hy, bz - hz, bvx - hvx, bvy - hvy, bvz - hvz    # hub → payload 2
+        xi_dot += (dx * vx + dy * vy + dz * vz) / math.sqrt(dx * dx + dy * dy + dz * dz)
+        xi_dot /= 2
         # Continuous e: the wrapped error moves by far less than π between control instants.
         psi_ref, psi_ref_dot = self.reference.at(t)
         e = self.e_prev + math.remainder(psi_ref - psi_in - self.e_prev, 2.0 * math.pi)

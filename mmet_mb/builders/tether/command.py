@@ -62,16 +62,18 @@ class LengthCommand:
     def set(self, L_m: float, rate_m_s: float = 0.0, t_s: float | None = None) -> None:
         """L_cmd(t) = L_m + rate_m_s·(t − t_s) from now on (t_s: default the present state time)."""
         L_m, rate_m_s = float(L_m), float(rate_m_s)
-        if not (math.isfinite(L_m) and L_m > 0.0 and math.isfinite(rate_m_s)):
+        # Finite and positive: chained comparisons (False for NaN) are cheaper than math.isfinite, and a
+        # controller sets a set-point at nearly every step.
+        if not (0.0 < L_m < math.inf and -math.inf < rate_m_s < math.inf):
             raise ParameterError(f"length command L = {L_m!r} m, rate = {rate_m_s!r} m/s is not a positive length")
         t_s = self.state_time if t_s is None else float(t_s)
         self._L.SetValue(L_m)
         self._rate.SetValue(rate_m_s)
         self._t.SetValue(t_s)
-        if self.history and self.history[-1][0] >= t_s:
-            while self.history and self.history[-1][0] >= t_s:
-                self.history.pop()
-        self.history.append((t_s, L_m, rate_m_s))
+        history = self.history
+        while history and history[-1][0] >= t_s:
+            history.pop()
+        history.append((t_s, L_m, rate_m_s))
 
     @property
     def value(self) -> float:
