@@ -178,16 +178,17 @@ def test_chunking_does_not_change_the_samples():
     assert np.allclose(a["psi"].values, b["psi"].values, rtol=0, atol=1e-12)
 
 
-def test_checking_once_per_orbit_changes_no_bit():
-    """The rigid models run their checks and observables once per orbit, over five solves of 1/5 orbit;
+def test_checking_every_10_orbits_changes_no_bit():
+    """The rigid models run their checks and observables once per 10 orbits, over 50 solves of 1/5 orbit;
     after every solve instead (as for a caller that streams) every variable is the same bit for bit.
-    Over Tn = 6.01, as Exudyn closes some solves with a round-off step that must not shift the samples."""
-    a = simulate(build("dumbbell_tether"), 6.01)
+    Over Tn = 12.01: two chunks of checks and a short one, and Exudyn closes some solves with a round-off
+    step that must not shift the samples."""
+    a = simulate(build("dumbbell_tether"), 12.01)
     scene = build("dumbbell_tether")
-    assert scene.check_interval_orbits == 1.0
+    assert scene.check_interval_orbits == 10.0
     scene.check_interval_orbits = 0.0
     streamed = []
-    b = simulate(scene, 6.01, on_chunk=lambda chunk: streamed.append(len(chunk["t"])))
+    b = simulate(scene, 12.01, on_chunk=lambda chunk: streamed.append(len(chunk["t"])))
     assert streamed[:3] == [81, 80, 80]                       # 5 chunks per orbit, the first with t = 0
     for name in a.ds.variables:
         assert np.array_equal(a.ds[name].values, b.ds[name].values), name

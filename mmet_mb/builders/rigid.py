@@ -36,9 +36,11 @@ Z = np.array([0.0, 0.0, 1.0])
 # (BENCHMARKS.md, where RK67 at T/400 is measured too and why it is not used).
 RIGID_MAX_STEP_S = 10.0
 
-# A rigid model's chunk (1/5 orbit) integrates in ≈ 2 ms and its checks and observables take ≈ 1 ms more
-# (BENCHMARKS.md): check once per orbit, so a live viewer still gets an update every ≈ 10 ms of CPU.
-RIGID_CHECK_INTERVAL_ORBITS = 1.0
+# A rigid model's solve of 1/5 orbit takes ≈ 2 ms of CPU, and the checks, observables and poses after it
+# ≈ 1–2 ms more, nearly all numpy's cost per call (BENCHMARKS.md): they run once per 10 orbits (the
+# default checkpoint interval; ≈ 0.1 s of CPU), over 4000 samples. A caller that streams still gets
+# every solve (simulation.py).
+RIGID_CHECK_INTERVAL_ORBITS = 10.0
 
 # A line of point masses has no inertia about the line; the rigid body needs a regular mass matrix.
 # Nothing ever torques that axis (every mass is on it, and I_y = I_z), so this value has no effect.
