@@ -8,7 +8,10 @@ and every segment's unstretched length follows it uniformly: ℓ_i(t) = f_i · L
 segment's fraction of the sub-span (Σ f_i = 1). Inside Exudyn this is exact at every Runge–Kutta
 stage: the axial springs' symbolic user functions read three named symbolic variables (``L_ref``,
 ``L_rate``, ``t_ref``) and the stage time, so a rate-limited reel (a ramp) is integrated without
-error, and the dampers' velocity offset is f_i·rate (the damper does not fight the reel).
+error, and the dampers' velocity offset is f_i·rate (the damper does not fight the reel). While the
+command stays at the nominal length with zero rate (every uncontrolled run) that law is the plain
+native spring; the springs take their user functions at the first set-point that moves the command
+(:meth:`LengthCommand.when_moved`), with the same numbers either way.
 
 * ``build(model, params, length_command=fn)``: ``fn(t) -> L`` (m) or ``fn(t) -> (L, rate)``. It is
   evaluated at every step's start; without a returned rate the command is interpolated linearly to
@@ -43,6 +46,7 @@ class LengthCommand:
         self._t = esym.Real("t_ref", 0.0)
         self.state_time = 0.0
         self.history: list[tuple[float, float, float]] = []   # (t_ref, L_ref, rate) set-points
+        self._on_move: list = []                  # called once, when the command first leaves L0_m
         if function is not None:
             L, rate = self._evaluate(0.0)
             self.set(L, rate, 0.0)
@@ -74,6 +78,23 @@ class LengthCommand:
         while history and history[-1][0] >= t_s:
             history.pop()
         history.append((t_s, L_m, rate_m_s))
+        if self._on_move:             # once switched, nothing more per set-point
+            self._check_moved()
+
+    def at_nominal(self) -> bool:
+        """The command is the nominal length at rest (L_cmd = L0_m, zero rate): every ℓ_i = f_i·L0_m."""
+        return float(self._L.Evaluate()) == self.L0_m and float(self._rate.Evaluate()) == 0.0
+
+    def when_moved(self, switch) -> None:
+        """Call ``switch()`` once, as soon as the command leaves the nominal length (now, if it has)."""
+        self._on_move.append(switch)
+        self._check_moved()
+
+    def _check_moved(self) -> None:
+        if self._on_move and not self.at_nominal():
+            switches, self._on_move = self._on_move, []
+            for switch in switches:
+                switch()
 
     @property
     def value(self) -> float:
@@ -145,3 +166,4 @@ class LengthCommand:
         self._L.SetValue(L)
         self._rate.SetValue(rate)
         self._t.SetValue(t)
+        self._check_moved()

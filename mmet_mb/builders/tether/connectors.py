@@ -84,7 +84,9 @@ class Connectors:
         return self.markers[key]
 
     def add_axial_springs(self) -> None:
-        """Axial spring-dampers EA/ℓ_i, unstretched length f_i·L_cmd(t), optionally tension only."""
+        """Axial spring-dampers EA/ℓ_i, unstretched length f_i·L_cmd(t), optionally tension only: native
+        Exudyn springs while the command is at its nominal length (the same law), on the symbolic user
+        function from the first set-point that moves it, or from the start if tension only."""
         layout, mbs = self.layout, self.scene.mbs
         p = layout.params
         zeta = p.tether.damping_ratio
@@ -113,11 +115,15 @@ class Connectors:
                 extension = 0.5 * p.payload.length_m if b.node.startswith("payload") else 0.0
                 co = mbs.AddObject(ObjectConnectorSpringDamper(
                     markerNumbers=[self._marker(a.node, a.local, False), self._marker(b.node, b.local, False)],
-                    referenceLength=fraction * L0 + extension, stiffness=k_ax, damping=c_ax, force=fraction,
+                    referenceLength=fraction * L0 + extension, stiffness=k_ax, damping=c_ax,
                     visualization=VObjectConnectorSpringDamper(show=False)))
                 uf = CreateSymbolicUserFunction(mbs, axial_force, "springForceUserFunction", co)
-                mbs.SetObjectParameter(co, "springForceUserFunction", uf)
                 self.keep.append(uf)
+                switch = _symbolic_switch(mbs, co, uf, fraction)
+                if tension_only:
+                    switch()
+                else:       # at the nominal command the native law k·ΔL + c·L̇ is the same law, ≈ 1 µs/step cheaper
+                    command.when_moved(switch)
                 layout.segments.append(AxialSegment(subspan, i + 1, a, b, fraction, k_ax, c_ax, extension))
 
     def _rigid_body_spring(self, spring: RotarySpring) -> None:
@@ -260,6 +266,15 @@ class Connectors:
                                                    forceUserFunction=element,
                                                    visualization=VObjectGenericODE2(show=False)))
         self.keep.append(element)
+
+
+def _symbolic_switch(mbs, item: int, user_function, fraction: float):
+    """Puts an axial spring on its symbolic user function (the segment's fraction rides in 'force',
+    which the native law would add as a force, so it is set only here)."""
+    def switch() -> None:
+        mbs.SetObjectParameter(item, "force", fraction)
+        mbs.SetObjectParameter(item, "springForceUserFunction", user_function)
+    return switch
 
 
 def _clamp_force_function(command: LengthCommand, k_root: float, fraction: float, extra: float,
