@@ -27,8 +27,8 @@ VARIANTS = {
     "full model": ((), False),
     "no gravity connectors": (("gravity: rotor", "gravity: single points"), False),
     "no rotor gravity points": (("gravity: rotor",), False),
-    "no axial springs": (("axial spring (symbolic)",), False),
-    "axial springs native (no user function)": ((), True),
+    "no axial springs": (("axial spring",), False),
+    "axial springs native (as they start while the command is at L0)": ((), True),
     "no bending/twist/alignment spring-dampers": (("bending/twist spring-damper",), False),
     "no root clamp": (("root clamp (symbolic)",), False),
     "no straight-line element": (("straight-line element",), False),
@@ -51,7 +51,7 @@ def item_classes(scene) -> dict[str, list[int]]:
             on_rotor = (int(marker.get("bodyNumber", -1)) == rotor or int(marker.get("nodeNumber", -1)) == rotor_node)
             kind = "gravity: rotor" if on_rotor else "gravity: single points"
         elif kind == "ConnectorSpringDamper":
-            kind = "axial spring (symbolic)"
+            kind = "axial spring"
         elif kind == "ConnectorRigidBodySpringDamper":
             user = data.get("springForceTorqueUserFunction", 0)
             kind = "root clamp (symbolic)" if user not in (0, None) else "bending/twist spring-damper"
@@ -77,7 +77,7 @@ def variant_scene(model: str, points: int, variant: str):
             else:
                 mbs.SetObjectParameter(item, "activeConnector", False)
     if native:
-        for item in classes.get("axial spring (symbolic)", []):
+        for item in classes.get("axial spring", []):
             mbs.SetObjectParameter(item, "springForceUserFunction", 0)
             mbs.SetObjectParameter(item, "force", 0.0)
     mbs.Assemble()

@@ -396,6 +396,30 @@ def test_set_length_command_from_a_controller_hook():
         build("rigid_mmet").set_length_command(L0)
 
 
+def test_axial_springs_are_native_at_the_nominal_command_and_symbolic_once_it_moves():
+    """At L_cmd = L0 with zero rate the symbolic axial law k·(ΔL + f(L0 − L_cmd)) + c·(L̇ − f·rate) is the
+    native k·ΔL + c·L̇ in the same floating-point operations, so the springs start native (docs/model.md
+    §7.8): a run forced onto the user functions (the command moved and set back at t = 0) equals the
+    default run bit for bit; a command that moves puts every spring on its user function."""
+    def user_functions(scene):
+        mbs = scene.mbs
+        items = [mbs.GetObject(i) for i in range(mbs.systemData.NumberOfObjects())]
+        springs = [o for o in items if o["objectType"] == "ConnectorSpringDamper"]
+        return [o["springForceUserFunction"] not in (0, None) for o in springs]
+    native = build("discrete_flexible", Parameters())
+    assert not any(user_functions(native))
+    forced = build("discrete_flexible", Parameters())
+    forced.set_length_command(L0 + 1.0)
+    assert all(user_functions(forced))
+    forced.set_length_command(L0)
+    a, b = simulate(native, 0.05), simulate(forced, 0.05)
+    for name in ("psi", "axial_P1", "axial_P2", "pendular_xy_P1", "E_elastic", "E_dissipated"):
+        assert np.array_equal(a[name].values, b[name].values), name
+    p = Parameters()
+    p.tether.tension_only = True                 # the switch is in the user function: symbolic from the start
+    assert all(user_functions(build("discrete_flexible", p)))
+
+
 def test_slack_episode_gives_zero_tension_and_recovers():
     """tension_only: L_cmd stepped up by 300 m (far beyond the 11 m spin stretch) at t = 200 s: every
     segment goes slack (tension exactly 0) while the payload coasts out, then the tether snaps taut and

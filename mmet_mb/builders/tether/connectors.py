@@ -122,7 +122,7 @@ class Connectors:
                 switch = _symbolic_switch(mbs, co, uf, fraction)
                 if tension_only:
                     switch()
-                else:       # at the nominal command the native law k·ΔL + c·L̇ is the same law, ≈ 1 µs/step cheaper
+                else:       # at the nominal command the native law k·ΔL + c·L̇ is the same law, ≈ 0.4 µs per step cheaper
                     command.when_moved(switch)
                 layout.segments.append(AxialSegment(subspan, i + 1, a, b, fraction, k_ax, c_ax, extension))
 
