@@ -20,53 +20,105 @@ import numpy as np
 from .divergence import first_bad_observable, first_bad_state
 from .interrupts import StopRequest
 from .observables import States, scalar_observables
-from .scene import Scene, Stop
+from .scene import Scene, StepRecord, Stop
 
 
 class Recorder:
-    """Pre-step function: records q, q̇ every ``steps_per_sample`` steps and runs the scene's pre-step.
+    """Pre-step function: records q, q̇ every ``steps_per_sample`` steps (every step when the scene's
+    ``record_steps`` is set, into ``scene.steps``) and runs the scene's pre-step.
 
     It raises nothing (Exudyn turns an exception in a pre-step function into a solver failure): a stop
     request (a signal, see :mod:`mmet_mb.interrupts`) or a re-run up to a chosen sample ends the solve by
     returning False. Exudyn still takes the step whose pre-step function returns False, so it does that
     on the step that closes a sample: the solve then ends on a sample, as a chunk does.
+
+    Per step it copies from views of Exudyn's coordinate vectors into buffers that last the run, and reads
+    the step size from the solver's iteration data, both fetched once per solve (Exudyn makes a new
+    solver for every solve; its vectors do not move during one).
     """
 
     def __init__(self, scene: Scene, n_coordinates: int, stop: StopRequest):
         self.scene = scene
         self.n = n_coordinates
         self.stop = stop
-        self.q = self.q_t = None
         self.step = 0
         self.every = 1
+        self.stride = 1            # steps per recorded row: every (samples only) or 1 (every step)
+        self.rows = 1              # sample rows of the chunk
         self.last_row = 0
         self.stop_at_step = None
+        self._q = self._q_t = np.empty((0, n_coordinates))
+        self._t = np.empty(0)      # s: each recorded step's start (record_steps only)
+        self._q_now = self._q_t_now = self._iteration = None
+
+    @property
+    def q(self) -> np.ndarray:
+        """The chunk's sample rows of q, (samples + 1, n) (a view of the buffer)."""
+        return self._q[:self.rows * self._per_sample:self._per_sample][:self.rows]
+
+    @property
+    def q_t(self) -> np.ndarray:
+        return self._q_t[:self.rows * self._per_sample:self._per_sample][:self.rows]
+
+    @property
+    def _per_sample(self) -> int:
+        return self.every // self.stride
 
     def start_chunk(self, n_samples: int, every: int, stop_at_row: int | None = None) -> None:
-        self.q = np.empty((n_samples + 1, self.n))
-        self.q_t = np.empty((n_samples + 1, self.n))
-        self.step, self.every = 0, every
+        per_step = self.scene.record_steps
+        self.stride = 1 if per_step else every
+        self.step, self.every, self.rows = 0, every, n_samples + 1
+        needed = n_samples * (every // self.stride) + 2   # + Exudyn's closing round-off step, if it takes one
+        if len(self._q) < needed or per_step != bool(self._t.size):   # reused from chunk to chunk: no view outlives one
+            self._q, self._q_t = np.empty((needed, self.n)), np.empty((needed, self.n))
+            self._t = np.empty(needed if per_step else 0)
         self.stop_at_step = None if stop_at_row is None else stop_at_row * every
         self.store(0)
 
     def store(self, row: int) -> None:
+        """Copy the system's current state into sample ``row`` (at the chunk's start and end)."""
         data = self.scene.mbs.systemData
-        self.q[row] = data.GetODE2Coordinates()
-        self.q_t[row] = data.GetODE2Coordinates_t()
+        k = row * self._per_sample
+        self._q[k] = data.GetODE2Coordinates()
+        self._q_t[k] = data.GetODE2Coordinates_t()
         self.last_row = row
+        if self.scene.record_steps:
+            self.scene.steps = StepRecord(self._t[:k], self._q[:k + 1], self._q_t[:k + 1])
 
-    def __call__(self, mbs, t) -> bool:
-        self.scene.pre_step(mbs, t)
-        if self.step and self.step % self.every == 0:
-            self.store(self.step // self.every)
-        self.step += 1
-        if self.step % self.every:
+    def __call__(self, mbs, t_end_s) -> bool:
+        step = self.step
+        if self._iteration is None:              # a new solve
+            data = mbs.systemData
+            self._q_now, self._q_t_now = data.GetODE2Coordinates(copy=False), data.GetODE2Coordinates_t(copy=False)
+            self._iteration = mbs.sys["dynamicSolver"].it
+        row, copied = divmod(step, self.stride)
+        if copied == 0:
+            q, q_t = self._q[row], self._q_t[row]
+            q[:] = self._q_now
+            q_t[:] = self._q_t_now
+            copied = (q, q_t)                    # the hooks read these (Scene.step_coordinates)
+            if step % self.every == 0:
+                self.last_row = step // self.every
+        else:
+            copied = ()
+        t_s = self.scene.pre_step(mbs, t_end_s, self._iteration.currentStepSize, copied)
+        if self._t.size:                         # every step (record_steps): its start time too
+            self._t[row] = t_s
+        step += 1
+        self.step = step
+        if step % self.every:
             return True
         return not self.ended()
 
     def ended(self) -> bool:
         """Whether the solve is to end (or ended) at this sample: a stop request, or the re-run's last row."""
         return self.stop.requested or self.step == self.stop_at_step
+
+    def solve(self, solve, n_steps: int, start_s: float, end_s: float):
+        """``solve(n_steps, start_s, end_s)``, one Exudyn solve: its first step fetches the new solver's
+        iteration data and the coordinate vectors' views."""
+        self._iteration = None
+        return solve(n_steps, start_s, end_s)
 
 
 @dataclass
@@ -151,11 +203,11 @@ def _solve_segments(solve, recorder: Recorder, times, k0: int, k1: int, segment:
     """Solve [k0, k1] in segments of ``segment`` samples from k0 (the short final interval: one solve of
     ``partial_steps``); stop at a failure (its reason) or where the recorder ended a solve."""
     if partial_steps:
-        return solve(partial_steps, times[k0], times[k1])
+        return recorder.solve(solve, partial_steps, times[k0], times[k1])
     start = k0
     while start < k1:
         end = min(start + segment, k1)
-        error = solve((end - start) * recorder.every, times[start], times[end])
+        error = recorder.solve(solve, (end - start) * recorder.every, times[start], times[end])
         if error or recorder.ended():
             return error
         # Exudyn may close a solve with one more, round-off step to reach its end time exactly: the

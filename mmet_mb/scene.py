@@ -168,6 +168,16 @@ class Stop:
     attrs: dict = field(default_factory=dict)   # into the results' attributes
 
 
+@dataclass(frozen=True)
+class StepRecord:
+    """The state at the start of every step of the chunk being integrated and, last, at its end, with
+    the steps' start times (mmet_mb.chunks.Recorder fills ``Scene.steps`` when ``Scene.record_steps``)."""
+
+    t_start: np.ndarray            # (k,) s: each step's start
+    q: np.ndarray                  # (k + 1, n) ODE2 coordinates at each step's start, then at the chunk's end
+    q_t: np.ndarray                # (k + 1, n) their rates
+
+
 @dataclass
 class Scene:
     model: str
@@ -196,6 +206,11 @@ class Scene:
     extra_observables: list[ObservableProvider] = field(default_factory=list)
     # Pre-step hooks by name, run in insertion order after the clock has advanced (add_hook, pre_step).
     hooks: dict[str, PreStepHook] = field(default_factory=dict)
+    # A part that integrates over every step (the tether's energy integrals) sets record_steps: the recorder
+    # then keeps the state at every step's start, not only at the samples, in ``steps`` (one copy per step
+    # serves the samples and the step integrals; no per-step hook).
+    record_steps: bool = False
+    steps: StepRecord | None = None
     # Parts whose Python-side state checkpoints carry, by name (add_stateful).
     stateful: dict[str, Stateful] = field(default_factory=dict)
     # Elastic energies a builder adds; summed into E_elastic.
@@ -254,28 +269,31 @@ class Scene:
         for name, state in parts.items():
             self.stateful[name].set_state(state)
 
-    def pre_step(self, mbs, t_end_s: float) -> None:
+    def pre_step(self, mbs, t_end_s: float, step_s: float | None = None, coordinates: tuple = ()) -> float:
         """What the simulation does at every step's start: advance the clock, then run the hooks.
 
         Exudyn calls its pre-step function with the *end* time of the coming step while the state is
-        still at its start; the state time is therefore t_end_s − h (h: the solver's current step).
+        still at its start; the state time is therefore t_end_s − h, with h the solver's current step
+        (``step_s``: looked up from the solver when not given). ``coordinates``: (q, q̇) of this state
+        when the caller has copied them already (the recorder), for :meth:`step_coordinates`.
+        Returns the state time t_end_s − h, s.
         """
-        if not self.hooks and self.length_command is None:
-            return
-        h = mbs.sys["dynamicSolver"].it.currentStepSize
+        h = mbs.sys["dynamicSolver"].it.currentStepSize if step_s is None else step_s
         t_s = t_end_s - h
         if self.length_command is not None:
             self.length_command.advance(t_s, h)
-        self._step_coordinates = ()
-        for hook in self.hooks.values():
-            hook(mbs, t_s, t_end_s)
-        self._step_coordinates = None
+        if self.hooks:
+            self._step_coordinates = coordinates
+            for hook in self.hooks.values():
+                hook(mbs, t_s, t_end_s)
+            self._step_coordinates = None
+        return t_s
 
     def step_coordinates(self) -> tuple[np.ndarray, np.ndarray]:
         """(q, q̇), the system's ODE2 coordinates and velocities (without reference values), of the state
-        the pre-step hooks see: read from Exudyn once per step and shared by the hooks (the step
-        integrals and the controller each need them at every step; the two copies cost ~1.4 µs). Read
-        only; outside a pre-step, read afresh at each call."""
+        the pre-step hooks see: the recorder's copy of this step, or read from Exudyn once per step and
+        shared by the hooks (the controller needs them at nearly every step; the two copies cost
+        ~1.4 µs). Read only; outside a pre-step, read afresh at each call."""
         coordinates = self._step_coordinates
         if coordinates:
             return coordinates

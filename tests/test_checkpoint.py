@@ -105,8 +105,9 @@ def test_checkpoint_parts_are_matched_by_name(tmp_path):
         simulate(scene, 0.25, resume=str(path))
     with pytest.raises(ValueError, match="already has a stateful part named 'counter'"):
         scene.add_stateful("counter", Counter())
-    with pytest.raises(ValueError, match="already has a pre-step hook named 'tether_step_integrals'"):
-        scene.add_hook("tether_step_integrals", lambda mbs, t_s, t_end_s: None)
+    scene.add_hook("probe", lambda mbs, t_s, t_end_s: None)
+    with pytest.raises(ValueError, match="already has a pre-step hook named 'probe'"):
+        scene.add_hook("probe", lambda mbs, t_s, t_end_s: None)
 
 
 def test_format2_checkpoint_resumes_bit_identically():

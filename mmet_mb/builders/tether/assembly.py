@@ -73,7 +73,6 @@ def build_tethered_mmet(model: str, description: str, p: Parameters, freedoms: F
     integrals = StepIntegrals(scene, layout, command)
     monitor = StressMonitor(scene)
     scene.add_stateful("length_command", command)
-    scene.add_hook("tether_step_integrals", integrals)
     scene.add_stateful("tether_step_integrals", integrals)
     scene.add_stateful("stress_monitor", monitor)
     scene.stop_checks.append(monitor.stop)

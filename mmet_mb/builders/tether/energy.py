@@ -1,13 +1,13 @@
 """The tether's energy terms: its elastic energy at the samples, and the dissipated energy, reel work and
 motor work integrated over every step.
 
-*Dissipated energy, reel and motor work* are integrated at every step: the pre-step hook keeps the
-system's coordinates and velocities at the start of every step of a chunk (≈5 µs per step; 40
-per-step Exudyn sensors cost ≈50 µs; the sample grid of 400 per orbit would alias the 0.06–0.4 Hz
-modes and the rotor's wobble). At the end of each chunk the powers are integrated on the step grid
-with the per-step command known exactly (:meth:`StepIntegrals.at_samples`: cubic Hermite for ∫L dt,
-Simpson for ∫L̇² dt, exact terms for the reel's linear motion, the elastic-energy jump for a
-zero-order-hold set-point). ``W_motor`` from these per-step values replaces simulate()'s
+*Dissipated energy, reel and motor work* are integrated at every step: the recorder keeps the system's
+coordinates and velocities at the start of every step of a chunk (``Scene.record_steps``, the same copy
+that serves the samples; 40 per-step Exudyn sensors cost ≈50 µs per step; the sample grid of 400 per
+orbit would alias the 0.06–0.4 Hz modes and the rotor's wobble). At the end of each chunk the powers are
+integrated on the step grid with the per-step command known exactly (:meth:`StepIntegrals.at_samples`:
+cubic Hermite for ∫L dt, Simpson for ∫L̇² dt, exact terms for the reel's linear motion, the
+elastic-energy jump for a zero-order-hold set-point). ``W_motor`` from these per-step values replaces simulate()'s
 Simpson-of-samples estimate, which the rotor's wobble would alias.
 
 ``W_reel`` is the work the reel does on the tether (−∫ Σ T_i ℓ̇_i dt), so the audit with a length
@@ -52,37 +52,30 @@ def elastic_energy(layout: TetherLayout, command: LengthCommand, states) -> np.n
 
 
 class StepIntegrals:
-    """Records the state at every step's start (a pre-step hook) and integrates E_dissipated, W_reel and W_motor over them."""
+    """Integrates E_dissipated, W_reel and W_motor over the state at every step's start, which the recorder
+    keeps in ``scene.steps`` (the scene's ``record_steps``)."""
 
     def __init__(self, scene: Scene, layout: TetherLayout, command: LengthCommand):
         self.scene, self.layout, self.command = scene, layout, command
         self.E_diss = self.W_reel = self.W_motor = 0.0     # J, up to the last chunk's end
-        self._steps: list = []                    # (t, q, q_t) at the start of every step of the chunk
+        scene.record_steps = True
 
     def reset(self) -> None:
         self.E_diss = self.W_reel = self.W_motor = 0.0
-
-    def __call__(self, mbs, t_s: float, t_end_s: float) -> None:
-        """Pre-step hook: keep the state at the step's start."""
-        self._steps.append((t_s, *self.scene.step_coordinates()))
 
     def get_state(self) -> dict:
         return dict(E_diss=self.E_diss, W_reel=self.W_reel, W_motor=self.W_motor)
 
     def set_state(self, state: dict) -> None:
         self.E_diss, self.W_reel, self.W_motor = state["E_diss"], state["W_reel"], state["W_motor"]
-        self._steps = []                          # a chunk in flight is dropped (simulation re-runs it)
 
     def _step_states(self, t: np.ndarray):
-        """States at every step of the chunk that ends at t[-1] (the steps the hook recorded, plus the
-        current state, which is the chunk's end), or None when nothing was recorded."""
-        if not self._steps:
+        """States at every step of the chunk that ends at t[-1] (the steps recorded, plus the chunk's end),
+        or None when no step was recorded."""
+        steps, self.scene.steps = self.scene.steps, None          # each chunk's steps are integrated once
+        if steps is None or not len(steps.t_start):
             return None
-        data = self.scene.mbs.systemData
-        rows = self._steps + [(float(t[-1]), data.GetODE2Coordinates(), data.GetODE2Coordinates_t())]
-        self._steps = []
-        ts = np.array([r[0] for r in rows])
-        return States(self.scene, ts, np.array([r[1] for r in rows]), np.array([r[2] for r in rows]))
+        return States(self.scene, np.append(steps.t_start, float(t[-1])), steps.q, steps.q_t)
 
     def at_samples(self, t: np.ndarray):
         """E_dissipated, W_reel and W_motor at the sample times t, integrated over this chunk's steps.
