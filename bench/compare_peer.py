@@ -14,7 +14,8 @@ The peer's accuracy is stated next to its time: its ψ and R at Tn = 4.01 agains
 
 Both run in this one process, in turn (peer, each model, peer, ...), ``--repeats`` times; the figure is
 the median over the repeats of each pair's CPU-time ratio (CPU time, so another job on the machine
-slows both alike and the ratio holds).
+slows both alike and the ratio holds). Each model's integration alone (its steps in one Exudyn solve,
+no Python: bench/floor_rigid.py) is timed too: the best ratio a run loop could reach.
 
     python bench/compare_peer.py [--orbits 100.01] [--repeats 3] [--models rigid_mmet,dumbbell_mmet]
 """
@@ -30,6 +31,7 @@ import time
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from floor_rigid import bare_integration          # bench/: the script's own directory
 from mmet_mb import Parameters, build, simulate
 from mmet_mb.builders.rigid import payload_arm_m
 from mmet_mb.orbit import spin_angle, time_of_orbits
@@ -106,16 +108,19 @@ def main(orbits: float = 100.01, repeats: int = 3, models=("rigid_mmet", "dumbbe
           f"{abs(psi[-1] - float(fine['psi'][-1])):.2e} rad, |ΔR| = {abs(R[-1] - float(fine['R'][-1])):.2e} m; "
           f"dumbbell_mmet's own step error |Δψ| = {abs(float(ref['psi'][-1] - fine['psi'][-1])):.2e} rad")
     simulate(build(models[0], p), 0.2, progress=False)          # warm caches and imports
-    times = {name: [] for name in ("peer", *models)}
-    ratios = {name: [] for name in models}
+    runs = [*models, *(f"{model} bare" for model in models)]
+    times = {name: [] for name in ("peer", *runs)}
+    ratios = {name: [] for name in runs}
     for _ in range(repeats):
         peer_cpu, _ = cpu(lambda: run_peer(p, orbits))
         times["peer"].append(peer_cpu)
         for model in models:
             scene = build(model, p)
             model_cpu, _ = cpu(lambda: simulate(scene, orbits, progress=False))
-            times[model].append(model_cpu)
-            ratios[model].append(peer_cpu / model_cpu)
+            bare_cpu, _ = bare_integration(model, orbits)
+            for name, value in ((model, model_cpu), (f"{model} bare", bare_cpu)):
+                times[name].append(value)
+                ratios[name].append(peer_cpu / value)
     load = os.getloadavg()[0]
     print(f"Tn = {orbits}, {repeats} repeats, CPU seconds (median), load average {load:.1f} on {os.cpu_count()} cores")
     print("| run | CPU [s] | peer / run (median of pairs) |")
@@ -123,6 +128,10 @@ def main(orbits: float = 100.01, repeats: int = 3, models=("rigid_mmet", "dumbbe
     print(f"| scipy planar dumbbell (DOP853, rtol {RTOL:g}) | {statistics.median(times['peer']):.2f} | 1 |")
     for model in models:
         print(f"| {model} | {statistics.median(times[model]):.2f} | {statistics.median(ratios[model]):.2f}× |")
+    for model in models:   # the same steps in one solve without any Python: the ratio no run loop can beat
+        name = f"{model} bare"
+        print(f"| {model}, its integration alone (one solve, no Python) | {statistics.median(times[name]):.2f} "
+              f"| {statistics.median(ratios[name]):.2f}× |")
 
 
 if __name__ == "__main__":
