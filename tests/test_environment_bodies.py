@@ -27,15 +27,16 @@ def table_density(h_m: float) -> float:
 
 def connector_forces(scene):
     """ECI force each drag connector applies to its body at the current state, N: the connector works in
-    the body frame (marker 0 on the body, docs/model.md §9), so its output force is turned by the body's
-    rotation."""
+    its marker 0's frame (on the body, possibly turned against it, docs/model.md §9), so its output force
+    is turned by that marker's rotation."""
     mbs = scene.mbs
     forces = []
     for k in range(mbs.systemData.NumberOfObjects()):
         item = mbs.GetObject(k)
-        if item["objectType"] == "ConnectorRigidBodySpringDamper" and item["springForceTorqueUserFunction"]:
-            body = mbs.GetMarker(item["markerNumbers"][0])["bodyNumber"]
-            rotation = np.asarray(mbs.GetObjectOutputBody(body, exu.OutputVariableType.RotationMatrix), float)
+        if (item["objectType"] == "ConnectorRigidBodySpringDamper" and item["springForceTorqueUserFunction"]
+                and int(item["markerNumbers"][1]) == int(scene._environment_ground_rigid_marker)):     # not the model's own
+            marker = item["markerNumbers"][0]
+            rotation = np.asarray(mbs.GetMarkerOutput(marker, exu.OutputVariableType.RotationMatrix), float)
             local = np.asarray(mbs.GetObjectOutput(k, exu.OutputVariableType.ForceLocal), float)
             forces.append(rotation.reshape(3, 3) @ local)
     return forces
@@ -112,6 +113,39 @@ def test_rigid_tether_drag_against_the_line_integral():
         expected += [quad(cross_flow, r_M, r_M + L0, args=(k,), epsabs=0.0, epsrel=1e-10, limit=200)[0] for k in range(3)]
     print(f"drag on rigid_mmet at t = 0: pieces {total} N, line integral {expected} N")
     np.testing.assert_allclose(total, expected, rtol=0.01)
+
+
+def test_flexible_chain_point_drag_in_a_turned_frame():
+    """discrete_flexible at t = 0: the tether halves of m1 and m6, next to the rotor, are 1e-6 rad off their
+    frames' axes, so their connectors work in a frame turned onto the half (pieces.aligned_frame); the other
+    mass nodes' halves lie along an axis. Each mass node's force equals the
+    cross-flow drag −½ ρ C_D d ℓ |v_n| v_n written out here in ECI (v_n the relative wind across the
+    half's direction R u, ρ from the table), to 1e-9 relative (round-off of the turned frames)."""
+    p = Parameters()
+    p.environment.drag = True
+    p.orbit.inclination_rad = 0.7
+    scene = build("discrete_flexible", p)
+    scene.assemble()
+    states = current_states(scene, 0.0)
+    env = p.environment
+    forces = dict(zip([n.name for n in scene.nodes if any(pc.node_name == n.name for pc in scene.environment["drag_pieces"])],
+                      connector_forces(scene)))          # one connector per node, in node order
+    turned = []
+    for piece in scene.environment["drag_pieces"]:
+        if not piece.node_name.startswith("m"):
+            continue
+        (diameter, length, u_local), = piece.tether_halves
+        if np.count_nonzero(u_local) > 1:
+            turned.append(piece.node_name)
+        R, r, v = (states.rotation[piece.node_name][0], states.position[piece.node_name][0],
+                   states.velocity[piece.node_name][0])
+        u = R @ u_local
+        wind = v - np.cross([0.0, 0.0, env.earth_rotation_rad_s], r)
+        normal = wind - (wind @ u) * u
+        rho = table_density(np.linalg.norm(r) - p.orbit.earth_radius_m)
+        expected = -0.5 * rho * env.drag_coefficient * diameter * length * np.linalg.norm(normal) * normal
+        np.testing.assert_allclose(forces[piece.node_name], expected, rtol=1e-9)
+    assert turned == ["m1", "m6"]
 
 
 @pytest.mark.parametrize("model", ["rigid_mmet", "discrete_flexible", "discrete_axial"])

@@ -25,6 +25,7 @@ the force from the state it sees; as an Exudyn *symbolic* user function it runs 
 from __future__ import annotations
 
 import numpy as np
+import exudyn as exu
 from exudyn.advancedUtilities import CreateSymbolicUserFunction
 from exudyn.itemInterface import (
     MarkerBodyRigid, ObjectConnectorCartesianSpringDamper, ObjectConnectorRigidBodySpringDamper,
@@ -72,13 +73,21 @@ def _ground_frame_marker(scene) -> int:
     return cached
 
 
-def add_body_frame_force(scene, body: int, force_law, keep: list) -> int:
+def add_body_frame_force(scene, body: int, force_law, keep: list, frame=None) -> int:
     """A connector applying ``force_law(r, v, omega, pole, distance)`` -> (f, τ) (a symbolic 6-vector in
     the body frame: N, N m) to rigid ``body`` at its node; the arguments are the body-frame position,
     velocity and angular velocity (m, m/s, rad/s) and the Earth's pole Rᵀẑ, each as three symbolic
-    components, and ``distance(rho)``, |r + ρ| of a point ρ of the body frame (m)."""
+    components, and ``distance(rho)``, |r + ρ| of a point ρ of the body frame (m).
+
+    ``frame``: a constant rotation A of the body frame (3×3), the marker's own: then "the body frame" above
+    is the frame R A, in which the connector sees and applies everything (measured: displacement −(RA)ᵀr,
+    the angles of (RA)ᵀ, angular velocity −Aᵀω_body)."""
     mbs = scene.mbs
-    marker = mbs.AddMarker(MarkerBodyRigid(bodyNumber=body, localPosition=[0.0, 0.0, 0.0]))
+    if frame is None:
+        marker = mbs.AddMarker(MarkerBodyRigid(bodyNumber=body, localPosition=[0.0, 0.0, 0.0]))
+    else:
+        marker = mbs.AddMarker(MarkerBodyRigid(bodyNumber=body, localHT=exu.HT(rotation=np.asarray(frame, float),
+                                                                              translation=[0.0, 0.0, 0.0])))
     item = mbs.AddObject(ObjectConnectorRigidBodySpringDamper(
         markerNumbers=[marker, _ground_frame_marker(scene)], stiffness=np.zeros((6, 6)), damping=np.zeros((6, 6)),
         useIntrinsicFormulation=False, visualization=VObjectConnectorRigidBodySpringDamper(show=False)))

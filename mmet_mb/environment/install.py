@@ -29,7 +29,7 @@ from .drag import (crossflow_drag_along_chord, crossflow_drag_terms, cylinder_dr
                    point_drag_terms, relative_wind, times)
 from .j2 import gravity_and_j2_force, j2_acceleration, j2_potential_energy
 from .ops import NUMPY, SYMBOLIC
-from .pieces import DragPiece, drag_pieces, j2_points
+from .pieces import DragPiece, aligned_frame, drag_pieces, j2_points
 
 
 def piece_kinematics(piece: DragPiece, r, v, omega):
@@ -148,9 +148,11 @@ def install_environment(scene) -> None:
 
 def _add_node_drag(scene, node, pieces: list[DragPiece], keep: list) -> None:
     """All drag on one node: a rigid node's pieces in one body-frame connector (force and moment about the
-    node: lift [I; ρ̃]); a point node's (fixed areas at its centre) in one ECI connector."""
+    node: lift [I; ρ̃]), in a frame turned so that a tether half lies along an axis where that makes the
+    law shorter (pieces.aligned_frame); a point node's (fixed areas at its centre) in one ECI connector."""
     p = scene.params
     if node.kind == "rigid":
+        frame, pieces = aligned_frame(pieces)
         lifts = [np.vstack([np.eye(3), _skew(np.asarray(piece.local_position, float))]) for piece in pieces]
 
         def law(r, v, omega, pole, distance):
@@ -158,7 +160,7 @@ def _add_node_drag(scene, node, pieces: list[DragPiece], keep: list) -> None:
             for piece, lift in zip(pieces[1:], lifts[1:]):
                 total = total + piece_drag_force(piece, r, v, omega, pole, p, SYMBOLIC, lift, distance)
             return total
-        add_body_frame_force(scene, node.body, law, keep)
+        add_body_frame_force(scene, node.body, law, keep, frame)
         return
     for piece in pieces:
         if piece.needs_attitude or piece.chord_halves or np.asarray(piece.local_position, float).any():

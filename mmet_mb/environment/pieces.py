@@ -31,6 +31,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -178,4 +179,44 @@ def drag_pieces(scene, states0) -> list[DragPiece]:
     return list(by_point.values())
 
 
-__all__ = ["DragPiece", "j2_points", "drag_pieces"]
+def aligned_frame(pieces: list[DragPiece]):
+    """(A, pieces in the frame A) for one node's drag connector, or (None, pieces) if no turn helps.
+
+    A tether half along a frame axis has a cross-flow projector with two nonzero entries, a tilted one
+    (a mass node's line is 1e-6 rad off its frame's axis, the rotor's arm 5e-3 rad) up to nine, and the
+    symbolic law evaluates the wind once per entry: measured 0.5 µs against 1.0 µs per half. A is the
+    constant rotation that turns the first tilted half onto its nearest axis (about their common normal);
+    it is taken if the law gets shorter (projector entries, cylinder-axis entries squared, lever entries)."""
+    tilted = [u for piece in pieces for *_, u in piece.tether_halves if np.count_nonzero(u) > 1]
+    if not tilted:
+        return None, pieces
+    u = tilted[0]
+    axis = int(np.argmax(np.abs(u)))
+    target = np.sign(u[axis]) * np.eye(3)[axis]
+    normal = np.cross(target, u)
+    angle = math.atan2(np.linalg.norm(normal), float(target @ u))
+    k = normal / np.linalg.norm(normal)
+    K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+    A = np.eye(3) + math.sin(angle) * K + (1.0 - math.cos(angle)) * K @ K          # A target = u
+
+    def turned(x):
+        y = A.T @ np.asarray(x, float)
+        return np.where(np.abs(y) < 1e-12 * max(np.abs(y).max(), 1e-300), 0.0, y)   # round-off entries out
+
+    def unit(x):
+        y = turned(x)
+        return y / np.linalg.norm(y)
+    rotated = [DragPiece(piece.node_name, turned(piece.local_position), piece.fixed_area_m2,
+                         [(r, length, unit(a)) for r, length, a in piece.cylinders],
+                         [(d, length, unit(direction)) for d, length, direction in piece.tether_halves],
+                         list(piece.chord_halves)) for piece in pieces]
+    return (A, rotated) if _law_size(rotated) < _law_size(pieces) else (None, pieces)
+
+
+def _law_size(pieces: list[DragPiece]) -> int:
+    """Nonzero entries the drag law of these pieces works through (aligned_frame)."""
+    return sum(np.count_nonzero(u) ** 2 for piece in pieces for *_, u in piece.tether_halves + piece.cylinders) + \
+        sum(np.count_nonzero(piece.local_position) for piece in pieces)
+
+
+__all__ = ["DragPiece", "aligned_frame", "j2_points", "drag_pieces"]
