@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from ...observables import States, motor_power
+from ...observables import States, motor_power, rotation_matrices
 from ...scene import Scene
 from .command import LengthCommand
 from .layout import TetherLayout
@@ -75,7 +75,7 @@ class StepIntegrals:
         steps, self.scene.steps = self.scene.steps, None          # each chunk's steps are integrated once
         if steps is None or not len(steps.t_start):
             return None
-        return States(self.scene, np.append(steps.t_start, float(t[-1])), steps.q, steps.q_t)
+        return _StepStates(self.scene, np.append(steps.t_start, float(t[-1])), steps.q, steps.q_t)
 
     def at_samples(self, t: np.ndarray):
         """E_dissipated, W_reel and W_motor at the sample times t, integrated over this chunk's steps.
@@ -98,6 +98,7 @@ class StepIntegrals:
         Lm, rate_m = self.command.sampled(ts, "left")       # the set-point of the step ending at ts
         Lp, rate_p = self.command.sampled(ts, "right")      # the set-point of the step starting at ts
         r = rate_p[:-1]                                     # each step's rate
+        integrate = _StepRule(ts).integrate
         diss = np.zeros(len(h))
         reel = np.zeros(len(h))
         jump = np.zeros(len(ts))
@@ -112,7 +113,7 @@ class StepIntegrals:
             int_L = 0.5 * h * (L[:-1] + L[1:]) + h**2 / 12.0 * (Ld[:-1] - Ld[1:])
             int_F = k_ax * (int_L - 0.5 * h * (ell_s + ell_e)) + c_ax * (dL - frac * r * h)
             step_reel = -frac * r * int_F
-            step_diss = c_ax * (_step_integrals(Ld**2, Ld**2, ts) - 2.0 * frac * r * dL + (frac * r) ** 2 * h)
+            step_diss = c_ax * (integrate(Ld**2) - 2.0 * frac * r * dL + (frac * r) ** 2 * h)
             if layout.tension_only:
                 F_s, dl_s, w_s = layout.axial_law(seg, L, Ld, Lp, rate_p)
                 F_e, dl_e, w_e = layout.axial_law(seg, L, Ld, Lm, rate_m)
@@ -135,21 +136,19 @@ class StepIntegrals:
             dVdt_e = -clamp.stiffness_Nm_rad * rho2 * clamp.fraction * rate_m / ell_m**3
             reel += 0.5 * h * (dVdt_s[:-1] + dVdt_e[1:])                      # ∂V/∂t of the clamp
             jump += 0.5 * clamp.stiffness_Nm_rad * rho2 * (1.0 / ell_p**2 - 1.0 / ell_m**2)
-        omega: dict = {}                              # global ω per node, each computed once
-        for spring in layout.rotary:
-            if np.any(spring.rotational_damping > 0.0):
-                for node in (spring.node0, spring.node1):
-                    if node not in omega:
-                        omega[node] = steps.omega_global(node)
+        damped = [spring for spring in layout.rotary if np.any(spring.rotational_damping > 0.0)]
+        if damped:
+            omega = steps.omega_global_all()
+            for spring in damped:
                 # what the RigidBodySpringDamper's damper sees: A0ᵀ(ω1 − ω0), global ω of both bodies
                 w = np.einsum("nji,nj->ni", steps.rotation[spring.node0], omega[spring.node1] - omega[spring.node0])
                 P = np.einsum("ni,i->n", w * w, spring.rotational_damping)
-                diss += _step_integrals(P, P, ts)
+                diss += integrate(P)
         P_motor = motor_power(steps)
         jump[-1] = 0.0                       # the set-point at the chunk's end belongs to the next chunk
         E = np.concatenate([[0.0], np.cumsum(diss)]) + self.E_diss
         W = np.concatenate([[0.0], np.cumsum(reel)]) + np.cumsum(jump) + self.W_reel
-        Wm = np.concatenate([[0.0], np.cumsum(_step_integrals(P_motor, P_motor, ts))]) + self.W_motor
+        Wm = np.concatenate([[0.0], np.cumsum(integrate(P_motor))]) + self.W_motor
         rows = np.clip(np.searchsorted(ts, t - 1e-9 * (1.0 + np.abs(t))), 0, len(ts) - 1)
         if np.max(np.abs(ts[rows] - t)) > 1e-6 * (1.0 + np.max(np.abs(t))):
             raise RuntimeError("the recorded steps do not match the sample times")
@@ -158,21 +157,74 @@ class StepIntegrals:
         return E[rows], W[rows], Wm[rows]
 
 
-def _step_integrals(start: np.ndarray, end: np.ndarray, ts: np.ndarray) -> np.ndarray:
-    """∫ P dt over each step ts[k] → ts[k+1], given P at each step's start (start[k]) and end (end[k+1]).
-    Simpson over pairs of equal steps where P is continuous at the shared row, else the trapezoid."""
-    n = len(ts)
-    if n < 2:
-        return np.zeros(0)
-    h = np.diff(ts)
-    a, b = start[:-1], end[1:]
-    steps = 0.5 * h * (a + b)
-    scale = np.maximum(np.abs(a), np.abs(b)).max() + 1e-300
-    continuous = np.abs(end[1:-1] - start[1:-1]) <= 1e-9 * scale      # at the inner rows 1 … n−2
-    pair = np.arange(0, n - 2, 2)
-    ok = continuous[pair] & (np.abs(h[pair] - h[pair + 1]) <= 1e-9 * h[pair])
-    pair = pair[ok]
-    f0, f1, f2 = a[pair], b[pair], b[pair + 1]
-    steps[pair] = h[pair] / 12.0 * (5 * f0 + 8 * f1 - f2)
-    steps[pair + 1] = h[pair] / 12.0 * (-f0 + 8 * f1 + 5 * f2)
-    return steps
+class _StepStates(States):
+    """:class:`States` at every step of a chunk, the same numbers, built with one gather per kind of
+    coordinate and one rotation call for all rigid nodes (States makes one of each per node, which costs
+    more than the integrals at thousands of steps and tens of nodes)."""
+
+    def __init__(self, scene: Scene, t: np.ndarray, q: np.ndarray, q_t: np.ndarray):
+        self.scene, self.t = scene, t
+        self._memo = {}
+        nodes = scene.nodes
+        rigid = [node for node in nodes if node.kind == "rigid"]
+        self._rigid = [node.name for node in rigid]
+        position = _by_node(q, nodes, 0, [node.reference[:3] for node in nodes])
+        velocity = _by_node(q_t, nodes, 0)
+        self._omega_local = _by_node(q_t, rigid, 3)
+        rotation_vectors = _by_node(q, rigid, 3, [node.reference[3:6] for node in rigid])
+        self._rotations = rotation_matrices(rotation_vectors.reshape(-1, 3)).reshape(len(rigid), len(t), 3, 3)
+        self.position = {node.name: position[j] for j, node in enumerate(nodes)}
+        self.velocity = {node.name: velocity[j] for j, node in enumerate(nodes)}
+        self.rotation = {name: self._rotations[j] for j, name in enumerate(self._rigid)}
+        self.omega_local = {name: self._omega_local[j] for j, name in enumerate(self._rigid)}
+        for node in nodes:
+            if node.kind != "rigid":
+                self.rotation[node.name] = np.broadcast_to(np.eye(3), (len(t), 3, 3))
+                self.omega_local[node.name] = np.zeros((len(t), 3))
+
+    def omega_global_all(self) -> dict[str, np.ndarray]:
+        """Every node's global angular velocity, (n, 3) each (one product for all rigid nodes)."""
+        stacked = np.einsum("mnij,mnj->mni", self._rotations, self._omega_local)
+        out = {name: stacked[j] for j, name in enumerate(self._rigid)}
+        for name in self.rotation:
+            out.setdefault(name, np.zeros((len(self.t), 3)))
+        self._memo.update({("omega", name): value for name, value in out.items()})
+        return out
+
+
+def _by_node(q: np.ndarray, nodes, first: int, reference=None) -> np.ndarray:
+    """reference + q[:, node.ode2_index[first:first + 3]] of each node, node by node: (nodes, n, 3), each
+    node's block contiguous as in States (the same numbers; one gather, one pass)."""
+    out = np.empty((len(nodes), len(q), 3))
+    if not nodes:
+        return out
+    columns = np.concatenate([node.ode2_index[first:first + 3] for node in nodes])
+    gathered = q.take(columns, axis=1).reshape(len(q), len(nodes), 3).transpose(1, 0, 2)
+    if reference is None:
+        out[:] = gathered
+    else:
+        np.add(np.reshape(reference, (len(nodes), 1, 3)), gathered, out=out)
+    return out
+
+
+class _StepRule:
+    """∫ P dt over each step ts[k] → ts[k+1] of a power P known at the rows ts and continuous there:
+    Simpson over pairs of equal steps, the trapezoid for a step left over; the pairs found once per chunk."""
+
+    def __init__(self, ts: np.ndarray):
+        self.h = np.diff(ts)
+        h = self.h
+        pair = np.arange(0, len(ts) - 2, 2)
+        self.pair = pair[np.abs(h[pair] - h[pair + 1]) <= 1e-9 * h[pair]]
+        self.h_pair = h[self.pair]
+
+    def integrate(self, P: np.ndarray) -> np.ndarray:
+        if len(P) < 2:
+            return np.zeros(0)
+        pair, h = self.pair, self.h_pair
+        a, b = P[:-1], P[1:]
+        steps = 0.5 * self.h * (a + b)
+        f0, f1, f2 = a[pair], b[pair], b[pair + 1]
+        steps[pair] = h / 12.0 * (5 * f0 + 8 * f1 - f2)
+        steps[pair + 1] = h / 12.0 * (-f0 + 8 * f1 + 5 * f2)
+        return steps

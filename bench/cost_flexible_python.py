@@ -1,0 +1,105 @@
+"""The Python a flexible run adds per RK44 step: ``simulate`` CPU per step minus the solver alone (the same
+steps, no pre-step function, no observables), split into the chunk-end work that can be timed directly
+(the step energy integrals, the other observables, the divergence checks) and the rest (the pre-step
+recorder and the run loop). Rounds interleave the solver-only and the simulate runs; medians.
+
+    python bench/cost_flexible_python.py [--points 5] [--orbits 1.0] [--rounds 3]
+
+Run it from another checkout's root (``PYTHONPATH=... python bench/...``) to compare two versions.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+from mmet_mb import Parameters, build  # noqa: E402
+from mmet_mb import chunks  # noqa: E402
+from mmet_mb.builders.tether import energy  # noqa: E402
+from mmet_mb.simulation import plan_time_grid, simulate, solver_settings  # noqa: E402
+
+
+def scene_of(points: int):
+    p = Parameters()
+    p.discretisation.points_per_subspan = points
+    scene = build("discrete_flexible", p)
+    scene.assemble()
+    return scene
+
+
+class Timers:
+    """CPU seconds spent in a few module functions (wrapped; each call is long, the wrapper's cost is not)."""
+
+    def __init__(self):
+        self.seconds: dict[str, float] = {}
+        self._undo = []
+
+    def wrap(self, owner, name: str, label: str):
+        original = getattr(owner, name)
+
+        def timed(*args, **kwargs):
+            start = time.process_time()
+            try:
+                return original(*args, **kwargs)
+            finally:
+                self.seconds[label] = self.seconds.get(label, 0.0) + time.process_time() - start
+        setattr(owner, name, timed)
+        self._undo.append((owner, name, original))
+
+    def restore(self):
+        for owner, name, original in reversed(self._undo):
+            setattr(owner, name, original)
+
+
+def one_round(points: int, orbits: float) -> dict[str, float]:
+    scene = scene_of(points)
+    grid = plan_time_grid(scene, orbits)
+    steps = round(grid.end_time_s / grid.step_s)
+    start = time.process_time()
+    scene.mbs.SolveDynamic(solver_settings(steps, 0.0, grid.end_time_s, scene.solver_options), updateInitialValues=True)
+    solver = time.process_time() - start
+    scene = scene_of(points)
+    timers = Timers()
+    timers.wrap(energy.StepIntegrals, "at_samples", "step energy integrals")
+    timers.wrap(chunks, "scalar_observables", "observables (with the integrals)")
+    timers.wrap(chunks, "first_bad_state", "divergence checks")
+    try:
+        start = time.process_time()
+        simulate(scene, orbits, progress=False)
+        total = time.process_time() - start
+    finally:
+        timers.restore()
+    per_step = {"solver alone": solver, "simulate": total, "Python (simulate − solver)": total - solver}
+    per_step.update(timers.seconds)
+    per_step["other observables"] = (per_step.pop("observables (with the integrals)")
+                                     - per_step["step energy integrals"])
+    per_step["the rest: pre-step recorder, run loop, results"] = (
+        per_step["Python (simulate − solver)"] - per_step["step energy integrals"] - per_step["other observables"]
+        - per_step["divergence checks"])
+    return {name: 1e6 * seconds / steps for name, seconds in per_step.items()}
+
+
+def main(argv: list[str] | None = None) -> str:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--points", type=int, default=5, help="mass points per sub-span")
+    ap.add_argument("--orbits", type=float, default=1.0)
+    ap.add_argument("--rounds", type=int, default=3)
+    args = ap.parse_args(argv)
+    simulate(scene_of(args.points), 0.02, progress=False)            # imports and first-call costs
+    rounds = [one_round(args.points, args.orbits) for _ in range(args.rounds)]
+    lines = [f"discrete_flexible, N = {args.points} per sub-span, Tn = {args.orbits}: µs per step (CPU), "
+             f"median of {args.rounds} rounds", "", "| part | µs/step | rounds |", "|---|---:|---|"]
+    for name in rounds[0]:
+        values = [r[name] for r in rounds]
+        lines.append(f"| {name} | {statistics.median(values):.1f} | {', '.join(f'{v:.1f}' for v in values)} |")
+    text = "\n".join(lines)
+    print(text)
+    return text
+
+
+if __name__ == "__main__":
+    main()
