@@ -25,6 +25,8 @@ native spring; the springs take their user functions at the first set-point that
 
 from __future__ import annotations
 
+import bisect
+import itertools
 import math
 
 import numpy as np
@@ -135,9 +137,10 @@ class LengthCommand:
         in force just before t (the step that ends at t).
         """
         t = np.asarray(t, float)
-        times = np.array([h[0] for h in self.history])
-        Ls = np.array([h[1] for h in self.history])
-        rates = np.array([h[2] for h in self.history])
+        # One flat conversion of the set-points (a controller adds one per step): a third cheaper than
+        # three list comprehensions, and np.array of the tuples is slower still.
+        flat = np.fromiter(itertools.chain.from_iterable(self.history), float, count=3 * len(self.history))
+        times, Ls, rates = flat.reshape(-1, 3).T
         tol = 1e-9 * (1.0 + np.abs(t))
         if side == "right":
             row = np.searchsorted(times, t + tol, side="right") - 1
@@ -147,12 +150,10 @@ class LengthCommand:
         return Ls[row] + rates[row] * (t - times[row]), rates[row]
 
     def prune(self, before_t: float) -> None:
-        """Forget set-points that no time ≥ before_t needs."""
-        keep = 0
-        for i, h in enumerate(self.history):
-            if h[0] <= before_t + 1e-9 * (1 + abs(before_t)):
-                keep = i
-        del self.history[:keep]
+        """Forget set-points that no time ≥ before_t needs: all before the last one at or before before_t
+        (the history's times increase strictly, see set)."""
+        last = bisect.bisect_right(self.history, before_t + 1e-9 * (1 + abs(before_t)), key=lambda h: h[0]) - 1
+        del self.history[:max(last, 0)]
 
     # -- checkpointing (a stateful part of the scene) -----------------------------------------------
     def get_state(self) -> dict:
