@@ -196,9 +196,9 @@ class Scene:
     # Where the system started: the CoM on its orbit and the tether frame (builders/common.initial_frame).
     initial_frame: InitialFrame | None = None
     default_max_step_s: float = 5.0
-    # Run the chunk's checks, progress and streaming only once this many orbits (whole chunks; 0: every
-    # chunk). For models whose chunk integrates in about the time its checks take (simulation.py).
-    check_interval_orbits: float = 0.0
+    # Run the checks, observables and progress once per this many samples (whole chunks, at least one;
+    # 0: after every chunk). For models whose chunk integrates in about the time its checks take.
+    check_samples: int = 0
     # Exudyn SimulationSettings the builder chooses for its system, by dotted path
     # (e.g. {"linearSolver.solverType": exu.LinearSolverType.EigenSparse}); applied to every chunk's solve.
     solver_options: dict = field(default_factory=dict)

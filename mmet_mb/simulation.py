@@ -15,7 +15,7 @@ than RK44 once ψ̇·h passes 1.3 rad, and it amplifies undamped oscillations, w
 
 Integration runs in chunks (``solver.chunks_per_orbit``) of whole samples: between chunks the run
 checks for divergence, updates the progress bar, streams to ``on_chunk``, writes checkpoints and can
-stop cleanly. A scene whose chunks are cheap (``Scene.check_interval_orbits``: the rigid models) joins
+stop cleanly. A scene whose chunks are cheap (``Scene.check_samples``: the rigid models) joins
 several chunks' solves into one chunk of checks unless a caller streams (``on_chunk``); each solve
 stays the same, so the results do too.
 Inside a chunk a pre-step function records the system coordinates at each sample and calls
@@ -86,7 +86,7 @@ def plan_time_grid(scene: Scene, orbits: float, max_step_s: float | None = None)
         partial = 0.0
     pose_every = p.solver.samples_per_orbit // p.solver.pose_samples_per_orbit
     chunk = max(1, round(p.solver.samples_per_orbit / p.solver.chunks_per_orbit))
-    check = chunk * max(1, math.ceil(scene.check_interval_orbits * p.solver.samples_per_orbit / chunk - 1e-9))
+    check = chunk * max(1, scene.check_samples // chunk)
     return TimeGrid(end, dt_sample, steps, k_last + 1, partial, pose_every, chunk, p.solver.samples_per_orbit,
                     check)
 

@@ -185,8 +185,8 @@ def test_checking_every_10_orbits_changes_no_bit():
     step that must not shift the samples."""
     a = simulate(build("dumbbell_tether"), 12.01)
     scene = build("dumbbell_tether")
-    assert scene.check_interval_orbits == 10.0
-    scene.check_interval_orbits = 0.0
+    assert scene.check_samples == 4000
+    scene.check_samples = 0
     streamed = []
     b = simulate(scene, 12.01, on_chunk=lambda chunk: streamed.append(len(chunk["t"])))
     assert streamed[:3] == [81, 80, 80]                       # 5 chunks per orbit, the first with t = 0

@@ -37,10 +37,11 @@ Z = np.array([0.0, 0.0, 1.0])
 RIGID_MAX_STEP_S = 10.0
 
 # A rigid model's solve of 1/5 orbit takes ≈ 2 ms of CPU, and the checks, observables and poses after it
-# ≈ 1–2 ms more, nearly all numpy's cost per call (BENCHMARKS.md): they run once per 10 orbits (the
-# default checkpoint interval; ≈ 0.1 s of CPU), over 4000 samples. A caller that streams still gets
-# every solve (simulation.py).
-RIGID_CHECK_INTERVAL_ORBITS = 10.0
+# ≈ 1–2 ms more, nearly all numpy's cost per call (BENCHMARKS.md): they run once per 4000 samples (10
+# orbits at the default sampling, the default checkpoint interval; ≈ 0.1 s of CPU). A count of samples,
+# not orbits, bounds the chunk's arrays whatever solver.samples_per_orbit is. A caller that streams
+# still gets every solve (simulation.py).
+RIGID_CHECK_SAMPLES = 4000
 
 # A line of point masses has no inertia about the line; the rigid body needs a regular mass matrix.
 # Nothing ever torques that axis (every mass is on it, and I_y = I_z), so this value has no effect.
@@ -151,7 +152,7 @@ def _build_rigid(model, p: Parameters, *, motor_mass, cylinders, tube, motor, to
             scene.bodies.append(BodyRecord("stator", "stator", np.zeros(3), np.eye(3), scene.node("stator").mass_kg,
                                            "cylinder", r_M, 0.5 * p.motor.length_m, Z.copy()))
     scene.default_max_step_s = RIGID_MAX_STEP_S
-    scene.check_interval_orbits = RIGID_CHECK_INTERVAL_ORBITS
+    scene.check_samples = RIGID_CHECK_SAMPLES
     if stator_mode:   # the penalty bearing is the models' one oscillator: keep it at ≤ 0.8 of RK44's limit
         omega_bearing = 2.0 * math.pi * p.motor.bearing_frequency_Hz
         scene.default_max_step_s = min(RIGID_MAX_STEP_S, STEP_FRACTION * RK44_STABILITY / omega_bearing)
