@@ -1,7 +1,8 @@
-"""The Python a flexible run adds per RK44 step: ``simulate`` CPU per step minus the solver alone (the same
-steps, no pre-step function, no observables), split into the chunk-end work that can be timed directly
-(the step energy integrals, the other observables, the divergence checks) and the rest (the pre-step
-recorder and the run loop). Rounds interleave the solver-only and the simulate runs; medians.
+"""The Python a flexible run adds per RK44 step, part by part: the pre-step recorder (the same solve with
+and without simulate's Recorder as its pre-step function, back to back), and the chunk-end work timed
+directly (the step energy integrals, the other observables, the divergence checks); then ``simulate``
+CPU per step minus the solver alone (the same steps, no pre-step function, no observables), whose
+difference carries the noise of two separate runs on a shared machine. Rounds interleave; medians.
 
     python bench/cost_flexible_python.py [--points 5] [--orbits 1.0] [--rounds 3]
 
@@ -20,6 +21,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from mmet_mb import Parameters, build  # noqa: E402
 from mmet_mb import chunks  # noqa: E402
 from mmet_mb.builders.tether import energy  # noqa: E402
+from mmet_mb.interrupts import StopRequest  # noqa: E402
 from mmet_mb.simulation import plan_time_grid, simulate, solver_settings  # noqa: E402
 
 
@@ -55,7 +57,39 @@ class Timers:
             setattr(owner, name, original)
 
 
+def solve_seconds(scene, steps: int, start_s: float, recorder=None) -> float:
+    """CPU seconds of one solve of ``steps`` default steps from start_s, with ``recorder`` as pre-step function."""
+    h = scene.default_max_step_s
+    settings = solver_settings(steps, start_s, start_s + steps * h, scene.solver_options)
+    scene.mbs.SetPreStepUserFunction(recorder if recorder is not None else 0)
+    start = time.process_time()
+    solve = lambda *_: scene.mbs.SolveDynamic(settings, updateInitialValues=True)  # noqa: E731
+    if hasattr(recorder, "solve"):                # the recorder learns of each new solve (older ones did not ask)
+        recorder.solve(solve, steps, start_s, start_s + steps * h)
+    else:
+        solve()
+    seconds = time.process_time() - start
+    scene.mbs.SetPreStepUserFunction(0)
+    return seconds
+
+
+def recorder_us_per_step(points: int, steps: int = 2000, every: int = 20, pairs: int = 3) -> float:
+    """The recorder's cost per step: the same solve with and without it, back to back, median of pairs."""
+    scene = scene_of(points)
+    recorder = chunks.Recorder(scene, scene.mbs.systemData.ODE2Size(), StopRequest())
+    h, t, differences = scene.default_max_step_s, 0.0, []
+    for _ in range(pairs):
+        bare = solve_seconds(scene, steps, t)
+        t += steps * h
+        recorder.start_chunk(steps // every, every)
+        recorded = solve_seconds(scene, steps, t, recorder)
+        t += steps * h
+        differences.append(1e6 * (recorded - bare) / steps)
+    return statistics.median(differences)
+
+
 def one_round(points: int, orbits: float) -> dict[str, float]:
+    recorder = recorder_us_per_step(points)
     scene = scene_of(points)
     grid = plan_time_grid(scene, orbits)
     steps = round(grid.end_time_s / grid.step_s)
@@ -77,10 +111,11 @@ def one_round(points: int, orbits: float) -> dict[str, float]:
     per_step.update(timers.seconds)
     per_step["other observables"] = (per_step.pop("observables (with the integrals)")
                                      - per_step["step energy integrals"])
-    per_step["the rest: pre-step recorder, run loop, results"] = (
-        per_step["Python (simulate − solver)"] - per_step["step energy integrals"] - per_step["other observables"]
-        - per_step["divergence checks"])
-    return {name: 1e6 * seconds / steps for name, seconds in per_step.items()}
+    out = {name: 1e6 * seconds / steps for name, seconds in per_step.items()}
+    out["pre-step recorder (paired solves)"] = recorder
+    out["sum of the parts (recorder, integrals, observables, checks)"] = (
+        recorder + out["step energy integrals"] + out["other observables"] + out["divergence checks"])
+    return out
 
 
 def main(argv: list[str] | None = None) -> str:

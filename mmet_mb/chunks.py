@@ -91,19 +91,19 @@ class Recorder:
             data = mbs.systemData
             self._q_now, self._q_t_now = data.GetODE2Coordinates(copy=False), data.GetODE2Coordinates_t(copy=False)
             self._iteration = mbs.sys["dynamicSolver"].it
-        row, copied = divmod(step, self.stride)
-        if copied == 0:
-            q, q_t = self._q[row], self._q_t[row]
-            q[:] = self._q_now
-            q_t[:] = self._q_t_now
-            copied = (q, q_t)                    # the hooks read these (Scene.step_coordinates)
+        h = self._iteration.currentStepSize
+        if step % self.stride:
+            self.scene.pre_step(mbs, t_end_s, h)
+        else:
+            row = step // self.stride
+            self._q[row] = self._q_now
+            self._q_t[row] = self._q_t_now
             if step % self.every == 0:
                 self.last_row = step // self.every
-        else:
-            copied = ()
-        t_s = self.scene.pre_step(mbs, t_end_s, self._iteration.currentStepSize, copied)
-        if self._t.size:                         # every step (record_steps): its start time too
-            self._t[row] = t_s
+            # the hooks read this copy (Scene.step_coordinates)
+            t_s = self.scene.pre_step(mbs, t_end_s, h, (self._q[row], self._q_t[row]) if self.scene.hooks else ())
+            if self._t.size:                     # every step (record_steps): its start time too
+                self._t[row] = t_s
         step += 1
         self.step = step
         if step % self.every:

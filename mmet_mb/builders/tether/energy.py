@@ -33,10 +33,13 @@ def elastic_energy(layout: TetherLayout, command: LengthCommand, states) -> np.n
     E = np.zeros(n)
     for seg in layout.segments:
         E += layout.segment_energy(seg, layout.segment_length(states, seg), L_cmd)
-    for spring in layout.rotary:
-        R0, R1 = states.rotation[spring.node0], states.rotation[spring.node1]
-        rel = np.einsum("nji,njk->nik", R0, R1)
-        angles = Rotation.from_matrix(rel).as_rotvec()
+    relative = [np.einsum("nji,njk->nik", states.rotation[spring.node0], states.rotation[spring.node1])
+                for spring in layout.rotary]
+    # one rotation call for all springs (the same numbers: each matrix is converted on its own)
+    all_angles = Rotation.from_matrix(np.concatenate(relative)).as_rotvec() if relative else np.zeros((0, 3))
+    for j, spring in enumerate(layout.rotary):
+        R0 = states.rotation[spring.node0]
+        angles = all_angles[j * n:(j + 1) * n]
         E += 0.5 * np.einsum("ni,i->n", angles**2, spring.rotational_stiffness)
         if spring.transverse_stiffness:
             d = states.point(spring.node1, spring.local1) - states.point(spring.node0, spring.local0)

@@ -132,10 +132,13 @@ class TetherObservables:
                 out[f"axial_{_label(name, subspan)}"] = along[:, j] - unstretched[:, j]
         if freedoms.torsion:
             R_rot = states.rotation["rotor"]
-            for subspan in (s for s, _ in SUBSPANS if s not in broken):
-                for name in layout.chain(subspan):
-                    out[f"torsion_{_label(name, subspan)}"] = _twist_about_x(
-                        np.einsum("nji,njk->nik", R_rot, states.rotation[name]))
+            bodies = [(name, subspan) for subspan in (s for s, _ in SUBSPANS if s not in broken)
+                      for name in layout.chain(subspan)]
+            if bodies:          # one rotation call for all bodies (each matrix is converted on its own)
+                twist = _twist_about_x(np.concatenate([np.einsum("nji,njk->nik", R_rot, states.rotation[name])
+                                                       for name, _ in bodies]))
+                for j, (name, subspan) in enumerate(bodies):
+                    out[f"torsion_{_label(name, subspan)}"] = twist[j * n:(j + 1) * n]
         if freedoms.pendular:
             R_rot = states.rotation["rotor"]
             for subspan, sign in (s for s in SUBSPANS if s[0] not in broken):
