@@ -14,7 +14,7 @@ The goals of issue 14 are judged on the per-orbit ratio. Each ratio is that of a
 and the overhead per solver step, (per-orbit cost − plain per-orbit cost) / steps per orbit, in µs. A
 first, untimed run per model takes the process's first-call costs (imports, caches).
 
-    python bench/bench_environment.py [--repeats 5] [--rigid-orbits 4 20] [--flexible-orbits 0.25 1]
+    python bench/bench_environment.py [--repeats 5] [--rigid-orbits 10 60] [--flexible-orbits 0.25 2]
                                       [--models ...] [--cases ...]
 """
 
@@ -53,8 +53,8 @@ def cpu_seconds(model: str, orbits: float, j2: bool, drag: bool) -> tuple[float,
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=5)
-    parser.add_argument("--rigid-orbits", type=float, nargs=2, default=[4.0, 20.0], metavar=("SHORT", "LONG"))
-    parser.add_argument("--flexible-orbits", type=float, nargs=2, default=[0.25, 1.0], metavar=("SHORT", "LONG"))
+    parser.add_argument("--rigid-orbits", type=float, nargs=2, default=[10.0, 60.0], metavar=("SHORT", "LONG"))
+    parser.add_argument("--flexible-orbits", type=float, nargs=2, default=[0.25, 2.0], metavar=("SHORT", "LONG"))
     parser.add_argument("--models", nargs="+", default=["rigid_mmet", "discrete_flexible"])
     parser.add_argument("--cases", nargs="+", default=list(CASES), choices=list(CASES),
                         help="environment cases to time besides 'off' (always timed: the ratios are to it)")
