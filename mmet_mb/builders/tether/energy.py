@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from ...observables import States, motor_power, rotation_matrices
+from ...observables import States, motor_power
 from ...scene import Scene
 from .command import LengthCommand
 from .layout import TetherLayout
@@ -78,7 +78,7 @@ class StepIntegrals:
         steps, self.scene.steps = self.scene.steps, None          # each chunk's steps are integrated once
         if steps is None or not len(steps.t_start):
             return None
-        return _StepStates(self.scene, np.append(steps.t_start, float(t[-1])), steps.q, steps.q_t)
+        return States(self.scene, np.append(steps.t_start, float(t[-1])), steps.q, steps.q_t)
 
     def at_samples(self, t: np.ndarray):
         """E_dissipated, W_reel and W_motor at the sample times t, integrated over this chunk's steps.
@@ -139,12 +139,11 @@ class StepIntegrals:
             dVdt_e = -clamp.stiffness_Nm_rad * rho2 * clamp.fraction * rate_m / ell_m**3
             reel += 0.5 * h * (dVdt_s[:-1] + dVdt_e[1:])                      # ∂V/∂t of the clamp
             jump += 0.5 * clamp.stiffness_Nm_rad * rho2 * (1.0 / ell_p**2 - 1.0 / ell_m**2)
-        damped = [spring for spring in layout.rotary if np.any(spring.rotational_damping > 0.0)]
-        if damped:
-            omega = steps.omega_global_all()
-            for spring in damped:
-                # what the RigidBodySpringDamper's damper sees: A0ᵀ(ω1 − ω0), global ω of both bodies
-                w = np.einsum("nji,nj->ni", steps.rotation[spring.node0], omega[spring.node1] - omega[spring.node0])
+        for spring in layout.rotary:
+            if np.any(spring.rotational_damping > 0.0):
+                # what the RigidBodySpringDamper's damper sees: A0ᵀ(ω1 − ω0), global ω of both bodies (each once)
+                w = np.einsum("nji,nj->ni", steps.rotation[spring.node0],
+                              steps.omega_global(spring.node1) - steps.omega_global(spring.node0))
                 P = np.einsum("ni,i->n", w * w, spring.rotational_damping)
                 diss += integrate(P)
         P_motor = motor_power(steps)
@@ -158,56 +157,6 @@ class StepIntegrals:
         self.E_diss, self.W_reel, self.W_motor = float(E[-1]), float(W[-1]), float(Wm[-1])
         self.command.prune(float(ts[-1]))
         return E[rows], W[rows], Wm[rows]
-
-
-class _StepStates(States):
-    """:class:`States` at every step of a chunk, the same numbers, built with one gather per kind of
-    coordinate and one rotation call for all rigid nodes (States makes one of each per node, which costs
-    more than the integrals at thousands of steps and tens of nodes)."""
-
-    def __init__(self, scene: Scene, t: np.ndarray, q: np.ndarray, q_t: np.ndarray):
-        self.scene, self.t = scene, t
-        self._memo = {}
-        nodes = scene.nodes
-        rigid = [node for node in nodes if node.kind == "rigid"]
-        self._rigid = [node.name for node in rigid]
-        position = _by_node(q, nodes, 0, [node.reference[:3] for node in nodes])
-        velocity = _by_node(q_t, nodes, 0)
-        self._omega_local = _by_node(q_t, rigid, 3)
-        rotation_vectors = _by_node(q, rigid, 3, [node.reference[3:6] for node in rigid])
-        self._rotations = rotation_matrices(rotation_vectors.reshape(-1, 3)).reshape(len(rigid), len(t), 3, 3)
-        self.position = {node.name: position[j] for j, node in enumerate(nodes)}
-        self.velocity = {node.name: velocity[j] for j, node in enumerate(nodes)}
-        self.rotation = {name: self._rotations[j] for j, name in enumerate(self._rigid)}
-        self.omega_local = {name: self._omega_local[j] for j, name in enumerate(self._rigid)}
-        for node in nodes:
-            if node.kind != "rigid":
-                self.rotation[node.name] = np.broadcast_to(np.eye(3), (len(t), 3, 3))
-                self.omega_local[node.name] = np.zeros((len(t), 3))
-
-    def omega_global_all(self) -> dict[str, np.ndarray]:
-        """Every node's global angular velocity, (n, 3) each (one product for all rigid nodes)."""
-        stacked = np.einsum("mnij,mnj->mni", self._rotations, self._omega_local)
-        out = {name: stacked[j] for j, name in enumerate(self._rigid)}
-        for name in self.rotation:
-            out.setdefault(name, np.zeros((len(self.t), 3)))
-        self._memo.update({("omega", name): value for name, value in out.items()})
-        return out
-
-
-def _by_node(q: np.ndarray, nodes, first: int, reference=None) -> np.ndarray:
-    """reference + q[:, node.ode2_index[first:first + 3]] of each node, node by node: (nodes, n, 3), each
-    node's block contiguous as in States (the same numbers; one gather, one pass)."""
-    out = np.empty((len(nodes), len(q), 3))
-    if not nodes:
-        return out
-    columns = np.concatenate([node.ode2_index[first:first + 3] for node in nodes])
-    gathered = q.take(columns, axis=1).reshape(len(q), len(nodes), 3).transpose(1, 0, 2)
-    if reference is None:
-        out[:] = gathered
-    else:
-        np.add(np.reshape(reference, (len(nodes), 1, 3)), gathered, out=out)
-    return out
 
 
 class _StepRule:
