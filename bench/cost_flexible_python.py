@@ -2,7 +2,8 @@
 and without simulate's Recorder as its pre-step function, back to back), and the chunk-end work timed
 directly (the step energy integrals, the other observables, the divergence checks); then ``simulate``
 CPU per step minus the solver alone (the same steps, no pre-step function, no observables), whose
-difference carries the noise of two separate runs on a shared machine. Rounds interleave; medians.
+difference carries the noise of two separate runs on a shared machine. Rounds interleave; the least
+and the median of each part (the recorder: the least of interleaved solves).
 
     python bench/cost_flexible_python.py [--points 5] [--orbits 1.0] [--rounds 3]
 
@@ -73,19 +74,19 @@ def solve_seconds(scene, steps: int, start_s: float, recorder=None) -> float:
     return seconds
 
 
-def recorder_us_per_step(points: int, steps: int = 2000, every: int = 20, pairs: int = 3) -> float:
-    """The recorder's cost per step: the same solve with and without it, back to back, median of pairs."""
+def recorder_us_per_step(points: int, steps: int = 1000, every: int = 20, pairs: int = 7) -> float:
+    """The recorder's cost per step: solves with and without it, interleaved; the least of each (the CPU
+    time a solve takes when nothing else disturbs it), so other jobs on the machine drop out."""
     scene = scene_of(points)
     recorder = chunks.Recorder(scene, scene.mbs.systemData.ODE2Size(), StopRequest())
-    h, t, differences = scene.default_max_step_s, 0.0, []
+    h, t, bare, recorded = scene.default_max_step_s, 0.0, [], []
     for _ in range(pairs):
-        bare = solve_seconds(scene, steps, t)
+        bare.append(solve_seconds(scene, steps, t))
         t += steps * h
         recorder.start_chunk(steps // every, every)
-        recorded = solve_seconds(scene, steps, t, recorder)
+        recorded.append(solve_seconds(scene, steps, t, recorder))
         t += steps * h
-        differences.append(1e6 * (recorded - bare) / steps)
-    return statistics.median(differences)
+    return 1e6 * (min(recorded) - min(bare)) / steps
 
 
 def one_round(points: int, orbits: float) -> dict[str, float]:
@@ -126,11 +127,13 @@ def main(argv: list[str] | None = None) -> str:
     args = ap.parse_args(argv)
     simulate(scene_of(args.points), 0.02, progress=False)            # imports and first-call costs
     rounds = [one_round(args.points, args.orbits) for _ in range(args.rounds)]
-    lines = [f"discrete_flexible, N = {args.points} per sub-span, Tn = {args.orbits}: µs per step (CPU), "
-             f"median of {args.rounds} rounds", "", "| part | µs/step | rounds |", "|---|---:|---|"]
+    lines = [f"discrete_flexible, N = {args.points} per sub-span, Tn = {args.orbits}: µs per step (CPU) over "
+             f"{args.rounds} rounds; the least is what a part costs undisturbed on a shared machine", "",
+             "| part | least | median | rounds |", "|---|---:|---:|---|"]
     for name in rounds[0]:
         values = [r[name] for r in rounds]
-        lines.append(f"| {name} | {statistics.median(values):.1f} | {', '.join(f'{v:.1f}' for v in values)} |")
+        lines.append(f"| {name} | {min(values):.1f} | {statistics.median(values):.1f} | "
+                     f"{', '.join(f'{v:.1f}' for v in values)} |")
     text = "\n".join(lines)
     print(text)
     return text
