@@ -18,7 +18,7 @@ import numpy as np
 import skfuzzy
 
 from mmet_mb.control import FuzzyController
-from mmet_mb.control.flc import _lookup_rows
+from mmet_mb.control.flc import _lookup_table
 from mmet_mb.control.loop import make_law
 from mmet_mb.parameters import Parameters
 
@@ -29,7 +29,7 @@ def per_call_us(stmt: str, namespace: dict, number: int, repeats: int) -> float:
 
 
 def main() -> None:
-    _lookup_rows.cache_clear()  # time the one-off table build too
+    _lookup_table.cache_clear()  # time the one-off table build too
     start = time.perf_counter()
     control = Parameters().control              # the default gains; fsmc weight beta = 0.5
     flc = FuzzyController(control.K_e, control.K_ec, control.K_u)

@@ -138,13 +138,14 @@ def _mamdani_normalised(en: np.ndarray, ecn: np.ndarray, universe_points: int) -
 
 
 @functools.lru_cache(maxsize=8)
-def _lookup_rows(resolution: int, universe_points: int) -> tuple[tuple[float, ...], ...]:
-    # Built once per (resolution, universe_points) and shared: the table is
-    # in normalised units, so it does not depend on any controller's gains.
+def _lookup_table(resolution: int, universe_points: int) -> np.ndarray:
+    # Built once per (resolution, universe_points) and shared (read-only): the table is in normalised
+    # units, so it does not depend on any controller's gains.
     nodes = np.linspace(-1.0, 1.0, resolution)
     en, ecn = np.meshgrid(nodes, nodes, indexing="ij")
     table = _mamdani_normalised(en, ecn, universe_points)
-    return tuple(tuple(row) for row in table.tolist())
+    table.setflags(write=False)
+    return table
 
 
 class FuzzyController:
@@ -188,37 +189,22 @@ class FuzzyController:
         self.universe_points = int(universe_points)
         self.mf_params = types.MappingProxyType({"e": MF_PARAMS, "ec": MF_PARAMS, "dL": MF_PARAMS})
         self.rule_table = RULE_TABLE
-        self._rows = _lookup_rows(self.resolution, self.universe_points)
+        self._table = _lookup_table(self.resolution, self.universe_points)
         self._inv_step = (self.resolution - 1) / 2.0  # nodes per normalised unit
         self._last_cell = self.resolution - 2
         self._simulation = None  # scikit-fuzzy system, built on first use
 
     # -- fast path ---------------------------------------------------------
     def __call__(self, e: float, ec: float) -> float:
-        """dL (m) from the lookup table by bilinear interpolation (~µs).
+        """dL (m) from the lookup table by bilinear interpolation (control/kernels.py, flc_lookup:
+        the control loop's kernel runs the same function)."""
+        return self._flc_lookup(self._table, self._inv_step, self._last_cell, self.K_e, self.K_ec, self.K_u,
+                          float(e), float(ec))
 
-        Scalar math on Python floats and tuples on purpose: numpy scalar
-        indexing or a scipy interpolator would cost ten times more per call.
-        """
-        x = self.K_e * e
-        y = self.K_ec * ec
-        x = -1.0 if x < -1.0 else (1.0 if x > 1.0 else x)
-        y = -1.0 if y < -1.0 else (1.0 if y > 1.0 else y)
-        fx = (x + 1.0) * self._inv_step
-        fy = (y + 1.0) * self._inv_step
-        i = int(fx)
-        j = int(fy)
-        if i > self._last_cell:  # x == 1 exactly
-            i = self._last_cell
-        if j > self._last_cell:
-            j = self._last_cell
-        tx = fx - i
-        ty = fy - j
-        row0 = self._rows[i]
-        row1 = self._rows[i + 1]
-        u = ((1.0 - tx) * ((1.0 - ty) * row0[j] + ty * row0[j + 1])
-             + tx * ((1.0 - ty) * row1[j] + ty * row1[j + 1]))
-        return self.K_u * u
+    @functools.cached_property
+    def _flc_lookup(self):
+        from .kernels import flc_lookup      # imports numba, so only on the first call, not at construction
+        return flc_lookup
 
     # -- reference path ----------------------------------------------------
     def _build_skfuzzy(self) -> ctrl.ControlSystemSimulation:

@@ -9,6 +9,8 @@ stays current if beta is changed mid-run.
 
 from __future__ import annotations
 
+import functools
+
 from ..parameters import check_range
 from .flc import FuzzyController
 from .smc import SkyhookSMC
@@ -52,12 +54,17 @@ class HybridFSMC:
 
     def evaluate(self, e: float, ec: float, xi_dot: float,
                  ec_dot: float | None = None) -> tuple[float, float, tuple]:
-        """``(dL, u_flc, smc)`` without dicts (the control loop calls it at every step); ``smc`` is
-        ``SkyhookSMC.evaluate``'s tuple ``(u_skyhook_smc, s, s_dot, V, V_dot, u_smc, u_sky)``."""
+        """``(dL, u_flc, smc)`` without dicts; ``smc`` is ``SkyhookSMC.evaluate``'s tuple
+        ``(u_skyhook_smc, s, s_dot, V, V_dot, u_smc, u_sky)``. The blend is control/kernels.py's, which
+        the control loop's kernel runs too."""
         u_flc = self.flc(e, ec)
         smc = self.smc.evaluate(e, ec, xi_dot, ec_dot)
-        beta = self._beta
-        return beta * u_flc + (1.0 - beta) * smc[0], u_flc, smc
+        return self._blend(self._beta, u_flc, smc[0]), u_flc, smc
+
+    @functools.cached_property
+    def _blend(self):
+        from .kernels import blend      # imports numba, so only on the first call, not at construction
+        return blend
 
     def get_state(self) -> dict:
         """Internal state for checkpointing (the FLC is stateless)."""

@@ -9,7 +9,9 @@ A :class:`SpinUpController` is a pre-step hook. At each control instant t_k = k�
 asks the control law (β-weighted FLC / SkyhookSMC, :class:`~mmet_mb.control.fsmc.HybridFSMC`) for a
 length change ΔL (bounded by ±fraction·L0), and drives the reel towards L0 + ΔL at a rate limited to
 ``rate_limit_m_s``, holding that rate until the next instant (zero-order hold). The commanded length is
-set through ``scene.set_length_command`` (builders/tether/command.py).
+set through ``scene.set_length_command`` (builders/tether/command.py). The instant's arithmetic, from
+the gather of the coordinates to the rate limit, is one numba kernel (control/kernels.py, ``instant``),
+which runs the laws' own kernels; numba is imported when a controller is built, never otherwise.
 
 :class:`TrackingReference` is the same reference as an observable (``e``, ``ec`` on the results grid),
 installed for every model with a motor so the uncontrolled baseline has a tracking error too.
@@ -132,13 +134,38 @@ class SpinUpController:
         self._reference = np.concatenate([node.reference[:3] for node in nodes])
         self.command = scene.length_command
         self._axes = tuple(float(x) for axis in (reference.P, reference.Q, reference.normal) for x in axis)
+        # The instant runs as one numba kernel (control/kernels.py) on one float64 store: its state (error,
+        # hold, the SMC's previous s), the reel's limits, the law's numbers and the measurement's geometry.
+        from . import kernels              # imports numba: only a controlled run gets here
+        self._kernels, self._instant = kernels, kernels.instant
+        self._table = self.law.flc._table
+        self._store = np.zeros(kernels.STORE_SIZE)
+        self._store[kernels.GEOMETRY:] = (*self._reference, *self._axes)
         self.reset()
 
+    def _load_law(self) -> None:
+        """Copy the law's numbers and the SMC's memory into the store (the kernel reads them there): at
+        the start and after a checkpoint is restored. The law's gains are read here, not at every instant."""
+        k, law, store = self._kernels, self.law, self._store
+        flc, smc = law.flc, law.smc
+        store[k.DL_MAX], store[k.L0], store[k.RATE_LIMIT] = self.dL_max, self.L0, self.control.rate_limit_m_s
+        store[k.K_E:k.BETA + 1] = (flc.K_e, flc.K_ec, flc.K_u, flc._inv_step, flc._last_cell,
+                                   smc.lam, smc.phi, smc.K, smc.c0, smc.k_axial, law.beta)
+        has_s_prev = smc._s_prev is not None
+        store[k.S_PREV], store[k.HAS_S_PREV] = (smc._s_prev if has_s_prev else math.nan), float(has_s_prev)
+
+    def _save_law(self) -> None:
+        """The SMC's memory back from the store into the law (its checkpointed state)."""
+        k, store = self._kernels, self._store
+        self.law.smc._s_prev = float(store[k.S_PREV]) if store[k.HAS_S_PREV] else None
+
     def reset(self) -> None:
+        k, store = self._kernels, self._store
         self.next_time = 0.0
-        self.L_hold, self.rate_hold, self.t_hold = self.L0, 0.0, 0.0
-        self.e_prev = self.control.reference_offset_rad      # the error at t = 0, by definition
+        store[k.L_HOLD], store[k.RATE_HOLD], store[k.T_HOLD] = self.L0, 0.0, 0.0
+        store[k.E_PREV] = self.control.reference_offset_rad      # the error at t = 0, by definition
         self._rows: list[tuple] = []     # one tuple per control instant, in LOG_FIELDS order
+        self._load_law()
 
     @property
     def log(self) -> dict[str, list]:
@@ -147,15 +174,20 @@ class SpinUpController:
 
     # -- checkpointing -------------------------------------------------------------------------------
     def get_state(self) -> dict:
-        return {"next_time": self.next_time, "hold": (self.L_hold, self.rate_hold, self.t_hold), "e_prev": self.e_prev,
-                "log": self.log, "law": self.law.get_state()}
+        k, store = self._kernels, self._store
+        self._save_law()
+        return {"next_time": self.next_time,
+                "hold": (float(store[k.L_HOLD]), float(store[k.RATE_HOLD]), float(store[k.T_HOLD])),
+                "e_prev": float(store[k.E_PREV]), "log": self.log, "law": self.law.get_state()}
 
     def set_state(self, state: dict) -> None:
+        k, store = self._kernels, self._store
         self.next_time = state["next_time"]
-        self.L_hold, self.rate_hold, self.t_hold = state["hold"]
-        self.e_prev = state["e_prev"]
+        store[k.L_HOLD], store[k.RATE_HOLD], store[k.T_HOLD] = state["hold"]
+        store[k.E_PREV] = state["e_prev"]
         self._rows = list(zip(*(state["log"][name] for name in self.LOG_FIELDS)))
         self.law.set_state(state["law"])
+        self._load_law()
 
     # -- the hook ------------------------------------------------------------------------------------
     def __call__(self, mbs, t: float, t_end_of_step: float) -> None:
@@ -168,47 +200,14 @@ class SpinUpController:
         self._control(mbs, t, period if period > 0 else max(t_end_of_step - t, 1e-12))
 
     def _control(self, mbs, t: float, dt: float) -> None:
-        # One gather of the hub's and payloads' coordinates, then ψ_in and its rate as in
-        # observables.plane_angle_and_rate (d projected on the plane, atan2, (d × ḋ)·n / |d|²) written
-        # out on Python floats: a helper call, a numpy operation or a tuple per 3-vector costs ~0.1–0.4 µs
-        # each, and this runs at nearly every step.
+        # Measurement, error, law, bound and rate limit in one kernel call (control/kernels.py, instant);
+        # the SMC differences s over the actual hold interval dt. The step's coordinates are shared with
+        # the recorder (Scene.step_coordinates).
         q, q_t = self.scene.step_coordinates()
-        hx, hy, hz, ax, ay, az, bx, by, bz = (self._reference + q.take(self._index)).tolist()
-        hvx, hvy, hvz, avx, avy, avz, bvx, bvy, bvz = q_t.take(self._index).tolist()
-        dx, dy, dz, vx, vy, vz = ax - hx, ay - hy, az - hz, avx - hvx, avy - hvy, avz - hvz    # hub → payload 1
-        Px, Py, Pz, Qx, Qy, Qz, nx, ny, nz = self._axes
-        d_n = dx * nx + dy * ny + dz * nz
-        d_dot_n = vx * nx + vy * ny + vz * nz
-        px, py, pz = dx - d_n * nx, dy - d_n * ny, dz - d_n * nz                   # d in the plane
-        wx, wy, wz = vx - d_dot_n * nx, vy - d_dot_n * ny, vz - d_dot_n * nz       # ḋ in the plane
-        psi_in = math.atan2(px * Qx + py * Qy + pz * Qz, px * Px + py * Py + pz * Pz)
-        rate = (((py * wz - pz * wy) * nx + (pz * wx - px * wz) * ny + (px * wy - py * wx) * nz)
-                / (px * px + py * py + pz * pz))
-        # Radial velocity of the payloads relative to the rigidly spinning frame (in which they sit at a
-        # fixed distance from the hub): d|d|/dt, the mean of the two payloads'. Not minus the reel rate:
-        # the reel's own motion would then feed back positively into the skyhook term.
-        xi_dot = 0.0
-        xi_dot += (dx * vx + dy * vy + dz * vz) / math.sqrt(dx * dx + dy * dy + dz * dz)
-        dx, dy, dz, vx, vy, vz = bx - hx, by - hy, bz - hz, bvx - hvx, bvy - hvy, bvz - hvz    # hub → payload 2
-        xi_dot += (dx * vx + dy * vy + dz * vz) / math.sqrt(dx * dx + dy * dy + dz * dz)
-        xi_dot /= 2
-        # Continuous e: the wrapped error moves by far less than π between control instants.
         psi_ref, psi_ref_dot = self.reference.at(t)
-        e = self.e_prev + math.remainder(psi_ref - psi_in - self.e_prev, 2.0 * math.pi)
-        self.e_prev = e
-        ec = psi_ref_dot - rate
-        law = self.law
-        law.smc.dt = dt                          # V̇ differences s over the actual hold interval
-        u, _, (_, s, _, V, V_dot, _, _) = law.evaluate(e, ec, xi_dot)
-        dL_max = self.dL_max                     # the bound and the rate limit, as min(max(·)) but cheaper
-        dL_target = -dL_max if u < -dL_max else (dL_max if u > dL_max else u)
-        L_now = self.L_hold + self.rate_hold * (t - self.t_hold)
-        rate_limit = self.control.rate_limit_m_s
-        rate_cmd = (self.L0 + dL_target - L_now) / dt
-        rate_cmd = -rate_limit if rate_cmd < -rate_limit else (rate_limit if rate_cmd > rate_limit else rate_cmd)
-        self.L_hold, self.rate_hold, self.t_hold = L_now, rate_cmd, t
-        self.command.set(L_now, rate_cmd, t)
-        self._rows.append((t, e, ec, dL_target, s, V, V_dot, L_now, rate_cmd))
+        row = self._instant(q, q_t, self._index, self._table, self._store, t, dt, psi_ref, psi_ref_dot)
+        self.command.set(row[7], row[8], t)      # L_now, rate_cmd
+        self._rows.append(row)
 
     def observable(self, states) -> dict:
         """Controller signals on the results grid: the values of the last control instant (ZOH).

@@ -26,6 +26,7 @@ zero-order-hold loop). That memory is the controller's only state, see
 
 from __future__ import annotations
 
+import functools
 import math
 
 from ..parameters import check_range
@@ -87,19 +88,19 @@ class SkyhookSMC:
 
     def evaluate(self, e: float, ec: float, xi_dot: float,
                  ec_dot: float | None = None) -> tuple[float, float, float, float, float, float, float]:
-        """``__call__``'s values as a tuple ``(dL, s, s_dot, V, V_dot, u_smc, u_sky)``: no dict, for the
-        control loop, which calls the law at every step."""
-        s = ec + self.lam * e
-        if ec_dot is not None:
-            s_dot = ec_dot + self.lam * ec  # d/dt (ec + lam*e), exact
-        elif self._s_prev is not None:
-            s_dot = (s - self._s_prev) / self.dt
-        else:
-            s_dot = math.nan
-        self._s_prev = s
-        u_smc = -self.K * math.tanh(s / self.phi)
-        u_sky = -(self.c0 / self.k_axial) * xi_dot
-        return u_smc + u_sky, s, s_dot, 0.5 * s * s, s * s_dot, u_smc, u_sky
+        """``__call__``'s values as a tuple ``(dL, s, s_dot, V, V_dot, u_smc, u_sky)``: no dict. The
+        formulas are control/kernels.py's skyhook_smc, which the control loop's kernel runs too."""
+        s_prev = self._s_prev
+        out = self._skyhook_smc(self.lam, self.phi, self.K, self.c0, self.k_axial, self.dt, float(e), float(ec),
+                          float(xi_dot), 0.0 if ec_dot is None else float(ec_dot), ec_dot is not None,
+                          math.nan if s_prev is None else s_prev, s_prev is not None)
+        self._s_prev = out[1]
+        return out
+
+    @functools.cached_property
+    def _skyhook_smc(self):
+        from .kernels import skyhook_smc      # imports numba, so only on the first call, not at construction
+        return skyhook_smc
 
     def reset(self) -> None:
         """Forget the previous s (start of a new run)."""
