@@ -164,4 +164,4 @@ def test_kernels_work_without_a_writable_cache(tmp_path):
             "print(kernels.remainder(7.0, kernels.TWO_PI) == math.remainder(7.0, 2 * math.pi))")
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "True"
-    assert "numba cannot cache the control kernels" in out.stderr
+    assert out.stderr.count("numba cannot cache the control kernels") == 1

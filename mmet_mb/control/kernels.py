@@ -9,7 +9,7 @@ call these functions, and :func:`instant` runs them all in one call at every con
 Importing this module imports numba (≈ 0.5–0.9 s), so only the code that runs a law imports it, and
 only when it runs one: an uncontrolled run never does. Compiled kernels are cached (numba
 ``cache=True``, in ``__pycache__`` beside this file or numba's user-wide cache directory). When no
-cache directory is writable they are compiled in every process instead (≈ 3 s), with a warning.
+cache directory is writable they are compiled in every process instead (≈ 1 s), with a warning.
 
 Everything a kernel reads is in this file, on purpose: numba keys its cache on the content of the file
 a kernel is written in, so a constant or a function imported from another module would be frozen, stale,
@@ -44,12 +44,17 @@ GEOMETRY = 20
 STORE_SIZE = GEOMETRY + 18
 
 
+_UNCACHED: list[str] = []      # the kernels numba could find no cache directory for
+
+
 def _jit(function):
     try:
         return numba.njit(cache=True)(function)
     except RuntimeError as error:           # numba: "cannot cache function ...: no locator available"
-        warnings.warn(f"numba cannot cache the control kernels ({error}); they are compiled in every "
-                      f"process (≈ 3 s)", RuntimeWarning, stacklevel=2)
+        if not _UNCACHED:                   # one warning for the module, not one per kernel
+            warnings.warn(f"numba cannot cache the control kernels ({error}); they are compiled in every "
+                          f"process (≈ 1 s)", RuntimeWarning, stacklevel=2)
+        _UNCACHED.append(function.__name__)
         return numba.njit(function)
 
 
