@@ -106,14 +106,17 @@ def main(argv: list[str] | None = None) -> str:
             scene, counts_ = variant_scene(args.model, args.points, variant)
             counts = counts or counts_
             times[variant].append(us_per_step(scene, args.steps))
-    full = statistics.median(times["full model"])
-    lines = [f"{args.model}, N = {args.points} per sub-span, items: "
-             + ", ".join(f"{k} {n}" for k, n in counts.items()),
-             "", "| variant | µs/step (CPU, median) | change against the full model [µs/step] | runs |",
-             "|---|---:|---:|---|"]
+    title = f"{args.model}, N = {args.points} per sub-span, items: " + ", ".join(f"{k} {n}" for k, n in counts.items())
+    return print_table(title, times, "full model", "µs/step (CPU, median)", "change against the full model [µs/step]")
+
+
+def print_table(title: str, times: dict[str, list[float]], baseline: str, cost_header: str, change_header: str) -> str:
+    """Print and return the markdown table of µs/step per variant: median, change against ``baseline``, runs."""
+    base = statistics.median(times[baseline])
+    lines = [title, "", f"| variant | {cost_header} | {change_header} | runs |", "|---|---:|---:|---|"]
     for variant, runs in times.items():
         med = statistics.median(runs)
-        lines.append(f"| {variant} | {med:.1f} | {med - full:+.1f} | {', '.join(f'{r:.0f}' for r in runs)} |")
+        lines.append(f"| {variant} | {med:.1f} | {med - base:+.1f} | {', '.join(f'{r:.0f}' for r in runs)} |")
     text = "\n".join(lines)
     print(text)
     return text

@@ -22,7 +22,6 @@ orbit (bench_environment.py); this script shows which items could fit in it.
 from __future__ import annotations
 
 import argparse
-import statistics
 import sys
 from pathlib import Path
 
@@ -34,7 +33,7 @@ from exudyn.itemInterface import ObjectGenericODE2, VObjectGenericODE2  # noqa: 
 
 from mmet_mb import Parameters, build                                 # noqa: E402
 from mmet_mb.environment.connectors import add_body_frame_force       # noqa: E402
-from cost_flexible import us_per_step                                 # noqa: E402
+from cost_flexible import print_table, us_per_step                                 # noqa: E402
 
 VARIANTS = ("plain (drag off)", "drag as built (13 symbolic rigid-body spring-dampers)",
             "+ 13 rigid-body spring-dampers, symbolic zero law", "+ one Python ObjectGenericODE2, zero vector returned",
@@ -86,15 +85,8 @@ def main(argv: list[str] | None = None) -> str:
             scene, keep, nodes = variant_scene(variant)
             times[variant].append(us_per_step(scene, args.steps))
             del keep
-    plain = statistics.median(times[VARIANTS[0]])
-    lines = [f"discrete_flexible ({nodes} rigid nodes), solver alone, {args.steps} RK44 steps, median of {args.repeats}",
-             "", "| variant | µs/step (CPU) | over plain [µs/step] | runs |", "|---|---:|---:|---|"]
-    for variant, runs in times.items():
-        med = statistics.median(runs)
-        lines.append(f"| {variant} | {med:.1f} | {med - plain:+.1f} | {', '.join(f'{r:.0f}' for r in runs)} |")
-    text = "\n".join(lines)
-    print(text)
-    return text
+    title = f"discrete_flexible ({nodes} rigid nodes), solver alone, {args.steps} RK44 steps, median of {args.repeats}"
+    return print_table(title, times, VARIANTS[0], "µs/step (CPU)", "over plain [µs/step]")
 
 
 if __name__ == "__main__":
