@@ -27,6 +27,7 @@ import skfuzzy as fuzz
 from skfuzzy import control as ctrl
 
 from ..parameters import check_range
+from .lazy import kernel
 
 TERMS = ("NB", "NM", "NS", "ZE", "PS", "PM", "PB")
 
@@ -201,10 +202,7 @@ class FuzzyController:
         return self._flc_lookup(self._table, self._inv_step, self._last_cell, self.K_e, self.K_ec, self.K_u,
                           float(e), float(ec))
 
-    @functools.cached_property
-    def _flc_lookup(self):
-        from .kernels import flc_lookup      # imports numba, so only on the first call, not at construction
-        return flc_lookup
+    _flc_lookup = kernel("flc_lookup")      # numba on the first call, not at construction
 
     # -- reference path ----------------------------------------------------
     def _build_skfuzzy(self) -> ctrl.ControlSystemSimulation:

@@ -9,10 +9,9 @@ stays current if beta is changed mid-run.
 
 from __future__ import annotations
 
-import functools
-
 from ..parameters import check_range
 from .flc import FuzzyController
+from .lazy import kernel
 from .smc import SkyhookSMC
 
 
@@ -61,10 +60,7 @@ class HybridFSMC:
         smc = self.smc.evaluate(e, ec, xi_dot, ec_dot)
         return self._blend(self._beta, u_flc, smc[0]), u_flc, smc
 
-    @functools.cached_property
-    def _blend(self):
-        from .kernels import blend      # imports numba, so only on the first call, not at construction
-        return blend
+    _blend = kernel("blend")      # numba on the first call, not at construction
 
     def get_state(self) -> dict:
         """Internal state for checkpointing (the FLC is stateless)."""

@@ -26,10 +26,10 @@ zero-order-hold loop). That memory is the controller's only state, see
 
 from __future__ import annotations
 
-import functools
 import math
 
 from ..parameters import check_range
+from .lazy import kernel
 
 
 class SkyhookSMC:
@@ -97,10 +97,7 @@ class SkyhookSMC:
         self._s_prev = out[1]
         return out
 
-    @functools.cached_property
-    def _skyhook_smc(self):
-        from .kernels import skyhook_smc      # imports numba, so only on the first call, not at construction
-        return skyhook_smc
+    _skyhook_smc = kernel("skyhook_smc")      # numba on the first call, not at construction
 
     def reset(self) -> None:
         """Forget the previous s (start of a new run)."""
